@@ -3,7 +3,7 @@
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS
-  core imgproc imgcodecs features2d calib3d dnn flann ximgproc video photo objdetect)
+  core imgproc imgcodecs features2d calib3d dnn flann ximgproc video photo objdetect freetype)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -1,0 +1,151 @@
+// obscura privacy-report: how much each obfuscation leaks to OCR, detectors and inversion.
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "commands.h"
+#include "obscura/privacy/privacy_report.h"
+#include "obscura/util/error.h"
+#include "obscura/util/resources.h"
+#include "progress.h"
+
+namespace obscura::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PrivacyArgs {
+  std::string images, out, label_maps;
+  std::vector<std::string> methods;
+  uint64_t seed = 0;
+  int jobs = 0;
+  int max_side = 1024;
+  int max_images = 0;
+  int words = 12;
+};
+
+bool is_image_file(const fs::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension == ".jpg" || extension == ".jpeg" || extension == ".png" || extension == ".tif" ||
+         extension == ".tiff" || extension == ".bmp" || extension == ".webp";
+}
+
+// The folder's images, recursively, sorted by their relative names.
+std::vector<PrivacyInput> collect_images(const fs::path& dir, int max_images) {
+  if (!fs::is_directory(dir)) fail("--images {} is not a folder", dir.string());
+  std::vector<PrivacyInput> inputs;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (entry.is_regular_file() && is_image_file(entry.path())) {
+      inputs.push_back({entry.path(), fs::relative(entry.path(), dir).generic_string()});
+    }
+  }
+  std::sort(inputs.begin(), inputs.end(), [](const PrivacyInput& a, const PrivacyInput& b) { return a.name < b.name; });
+  if (inputs.empty()) fail("--images {} holds no images (.jpg, .png, .tif, .bmp, .webp)", dir.string());
+  if (max_images > 0 && inputs.size() > static_cast<size_t>(max_images)) inputs.resize(max_images);
+  return inputs;
+}
+
+void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
+  if (args.images.empty()) fail("--images DIR is required");
+  if (args.out.empty()) fail("--out DIR is required");
+  if (args.jobs < 0) fail("--jobs must be >= 0");
+  if (args.max_images < 0) fail("--max-images must be >= 0");
+  const fs::path out(args.out);
+  // Label maps for the labels schemes: the user's, or segmentations made under --out.
+  const fs::path labels_dir = args.label_maps.empty() ? out / "label-maps" : fs::path(args.label_maps);
+  if (!args.label_maps.empty() && !fs::is_directory(labels_dir)) fail("--label-maps {} is not a folder", args.label_maps);
+
+  PrivacyReportOptions options;
+  options.models_dir = models_dir(global.models_dir);
+  options.seed = args.seed;
+  options.max_side = args.max_side;
+  options.words.words = args.words;
+  if (args.label_maps.empty()) options.generated_labels_dir = labels_dir;
+  if (args.methods.empty()) {
+    options.schemes = default_privacy_schemes(labels_dir);
+  } else {
+    for (const std::string& text : args.methods) {
+      ObfuscationScheme scheme = ObfuscationScheme::parse(text);
+      if (scheme.method == "labels" && !scheme.params.has("dir")) scheme.params.set("dir", labels_dir.string());
+      options.schemes.push_back(scheme);
+    }
+  }
+  const std::vector<PrivacyInput> inputs = collect_images(args.images, args.max_images);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  options.jobs = static_cast<int>(std::min<size_t>(args.jobs > 0 ? args.jobs : cores, inputs.size()));
+  // Parallelism comes from the images; OpenCV's own threads would only compete.
+  if (options.jobs > 1) cv::setNumThreads(1);
+  options.check();
+
+  Progress progress("privacy", inputs.size() * options.schemes.size(), global.quiet);
+  const auto start = std::chrono::steady_clock::now();
+  const PrivacyReport report = measure_privacy(inputs, options, [&](size_t done, size_t) { progress.update(done); });
+  progress.finish();
+  write_privacy_report(report, out);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  nlohmann::json methods = nlohmann::json::array();
+  for (size_t s = 0; s < report.schemes.size(); ++s) {
+    const PrivacyMeasurement m = report.total(s);
+    methods.push_back({{"name", report.names[s]},
+                       {"words_exact", m.text.exact_fraction()},
+                       {"words_within_one", m.text.within_one_fraction()},
+                       {"persons_recalled", m.objects.at("person").recalled},
+                       {"persons", m.objects.at("person").original},
+                       {"ssim_attack", m.ssim_attack},
+                       {"bits_per_pixel", m.bits_per_pixel}});
+  }
+  const nlohmann::json summary = {{"out", out.string()},
+                                  {"images", report.images.size()},
+                                  {"words_rendered", report.total(0).text.rendered},
+                                  {"methods", methods},
+                                  {"seconds", seconds},
+                                  {"jobs", options.jobs}};
+  std::printf("%s\n", summary.dump(2).c_str());
+  if (!global.quiet) {
+    std::fprintf(stderr, "privacy-report: %zu images x %zu methods in %.0f s: %s, %s\n", report.images.size(),
+                 report.schemes.size(), seconds, (out / "privacy.json").string().c_str(),
+                 (out / "privacy.html").string().c_str());
+  }
+}
+
+}  // namespace
+
+void add_privacy_command(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<PrivacyArgs>();
+  CLI::App* command = app.add_subcommand(
+      "privacy-report",
+      "Measure what each obfuscation leaks: known words are drawn onto every image and read back with Tesseract\n"
+      "(exact and within one edit), persons / vehicles / screens (NanoDet-m) and faces (YuNet) of the original are\n"
+      "looked for in the obfuscated image, and a simple attacker inverts blur (Wiener) and pixelization (bicubic),\n"
+      "scored by PSNR / SSIM; bits per pixel are the stored size. Writes DIR/privacy.json and DIR/privacy.html\n"
+      "and prints a JSON summary.");
+  command->add_option("--images", args->images, "Folder of photos (searched recursively; required)");
+  command->add_option("-o,--out", args->out, "Output folder (required)");
+  command->add_option("--methods", args->methods,
+                      "Schemes to measure, e.g. original 'blur(ksize=41)' 'segment(render=borders,text-filter=1)' "
+                      "(default: every method at the paper's settings)");
+  command->add_option("--label-maps", args->label_maps,
+                      "Label maps for labels schemes (default: the fine segmentation of each image with its words, "
+                      "written to OUT/label-maps)");
+  command->add_option("--seed", args->seed, "Seed for word placement and obfuscation")->capture_default_str();
+  command->add_option("-j,--jobs", args->jobs, "Images measured in parallel (0: one per core)")->capture_default_str();
+  command->add_option("--max-side", args->max_side, "Downscale images to this long side first (0: never)")
+      ->capture_default_str();
+  command->add_option("--max-images", args->max_images, "Measure only the first N images by name (0: all)")
+      ->capture_default_str();
+  command->add_option("--words", args->words, "Words drawn per image (sizes 16-80 px)")->capture_default_str();
+  command->callback([args, &global] { run_privacy_report(*args, global); });
+}
+
+}  // namespace obscura::cli

@@ -1,0 +1,297 @@
+#include "obscura/privacy/privacy_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "obscura/eval/report.h"
+#include "obscura/io/image_codec.h"
+#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/obfuscator.h"
+#include "obscura/privacy/image_quality.h"
+#include "obscura/util/atomic_file.h"
+#include "obscura/util/error.h"
+#include "obscura/util/parallel.h"
+
+namespace obscura {
+namespace {
+
+namespace fs = std::filesystem;
+
+// What `obscura obfuscate --format auto` stores: one bit per pixel for two-valued images,
+// lossless PNG for segment colours, JPEG otherwise.
+ImageFormat storage_format(const ObfuscatedImage& result) {
+  if (result.two_valued) return ImageFormat::bilevel_png;
+  if (!result.labels.empty()) return ImageFormat::png;
+  return ImageFormat::jpg;
+}
+
+// The scheme without parameters that only say where data live (label folders), so the
+// name shows how images were obfuscated and stays the same wherever the data are.
+std::string display_name(const ObfuscationScheme& given) {
+  ObfuscationScheme shown = given;
+  for (const MethodInfo& method : list_methods()) {
+    if (method.name != given.method) continue;
+    std::map<std::string, std::string> values = given.params.values();
+    for (const ParamInfo& param : method.params) {
+      if (param.data_location) values.erase(param.name);
+    }
+    shown.params = Params(values);
+  }
+  return shown.to_string();
+}
+
+cv::Mat downscaled(const cv::Mat& image, int max_side) {
+  const int side = std::max(image.cols, image.rows);
+  if (max_side <= 0 || side <= max_side) return image;
+  const double scale = static_cast<double>(max_side) / side;
+  cv::Mat small;
+  cv::resize(image, small, cv::Size(std::max(1, static_cast<int>(std::lround(image.cols * scale))),
+                                    std::max(1, static_cast<int>(std::lround(image.rows * scale)))),
+             0, 0, cv::INTER_AREA);
+  return small;
+}
+
+bool reads_generated_labels(const ObfuscationScheme& resolved, const fs::path& dir) {
+  return !dir.empty() && resolved.method == "labels" &&
+         fs::path(resolved.params.get_string("dir", "")).lexically_normal() == dir.lexically_normal();
+}
+
+nlohmann::json finite_or_null(double value) { return std::isfinite(value) ? nlohmann::json(value) : nullptr; }
+
+nlohmann::json measurement_json(const PrivacyMeasurement& m) {
+  nlohmann::json objects = nlohmann::json::object();
+  for (const auto& [category, leakage] : m.objects) {
+    objects[category] = {{"original", leakage.original},
+                         {"recalled", leakage.recalled},
+                         {"obfuscated", leakage.obfuscated},
+                         {"recall", leakage.original ? nlohmann::json(leakage.recall()) : nullptr}};
+  }
+  return {{"text",
+           {{"rendered", m.text.rendered},
+            {"exact", m.text.exact},
+            {"within_one", m.text.within_one},
+            {"exact_fraction", m.text.exact_fraction()},
+            {"within_one_fraction", m.text.within_one_fraction()}}},
+          {"objects", objects},
+          {"inversion",
+           {{"attack", m.attack},
+            {"psnr_output", finite_or_null(m.psnr_output)},
+            {"ssim_output", m.ssim_output},
+            {"psnr_attack", finite_or_null(m.psnr_attack)},
+            {"ssim_attack", m.ssim_attack}}},
+          {"bits_per_pixel", m.bits_per_pixel}};
+}
+
+std::string format_db(double value) { return std::isfinite(value) ? fmt::format("{:.1f}", value) : "&infin;"; }
+
+}  // namespace
+
+void PrivacyReportOptions::check() const {
+  words.check();
+  ocr.check();
+  inversion.check();
+  if (!(min_iou > 0 && min_iou <= 1)) fail("privacy report: min_iou {} must be in (0, 1]", min_iou);
+  if (max_side < 0 || (max_side > 0 && max_side < 64)) fail("privacy report: max_side {} must be 0 or >= 64", max_side);
+  if (jobs < 1) fail("privacy report: jobs {} must be >= 1", jobs);
+  if (schemes.empty()) fail("privacy report: no schemes to measure");
+}
+
+std::vector<ObfuscationScheme> default_privacy_schemes(const fs::path& labels_dir) {
+  const std::string dir = labels_dir.string();
+  std::vector<ObfuscationScheme> schemes;
+  for (const char* text : {"original", "blur(ksize=41)", "blur(ksize=81)", "pixelize(factor=10)", "pixelize(factor=20)",
+                           "canny", "edges-ldc", "segment(granularity=coarse,render=masks)",
+                           "segment(granularity=coarse,render=borders)", "segment(granularity=fine,render=masks)",
+                           "segment(granularity=fine,render=borders)",
+                           "segment(granularity=fine,render=masks,text-filter=1)",
+                           "segment(granularity=fine,render=borders,text-filter=1)", "anonymize",
+                           "anonymize(fill=inpaint,shape=refined)"}) {
+    schemes.push_back(ObfuscationScheme::parse(text));
+  }
+  for (const char* render : {"semantic", "borders"}) {
+    for (const char* filter : {"0", "1"}) {
+      ObfuscationScheme labels{"labels", {}};
+      labels.params.set("dir", dir);
+      labels.params.set("render", render);
+      labels.params.set("text-filter", filter);
+      schemes.push_back(labels);
+    }
+  }
+  return schemes;
+}
+
+PrivacyMeasurement PrivacyReport::total(size_t scheme) const {
+  PrivacyMeasurement sum;
+  if (measurements.empty()) return sum;
+  for (const auto& per_image : measurements) {
+    const PrivacyMeasurement& m = per_image.at(scheme);
+    sum.text += m.text;
+    for (const auto& [category, leakage] : m.objects) sum.objects[category] += leakage;
+    sum.attack = m.attack;
+    sum.psnr_output += m.psnr_output;
+    sum.ssim_output += m.ssim_output;
+    sum.psnr_attack += m.psnr_attack;
+    sum.ssim_attack += m.ssim_attack;
+    sum.bits_per_pixel += m.bits_per_pixel;
+  }
+  const double n = static_cast<double>(measurements.size());
+  sum.psnr_output /= n;
+  sum.ssim_output /= n;
+  sum.psnr_attack /= n;
+  sum.ssim_attack /= n;
+  sum.bits_per_pixel /= n;
+  return sum;
+}
+
+nlohmann::json PrivacyReport::to_json() const {
+  nlohmann::json methods = nlohmann::json::array();
+  for (size_t s = 0; s < schemes.size(); ++s) {
+    nlohmann::json method = measurement_json(total(s));
+    method["name"] = names[s];
+    method["scheme"] = schemes[s].to_json();
+    nlohmann::json per_image = nlohmann::json::array();
+    for (size_t i = 0; i < images.size(); ++i) {
+      nlohmann::json entry = measurement_json(measurements[i][s]);
+      entry["image"] = images[i];
+      per_image.push_back(entry);
+    }
+    method["per_image"] = per_image;
+    methods.push_back(method);
+  }
+  return {{"obscura_version", OBSCURA_VERSION}, {"settings", settings}, {"images", images}, {"methods", methods}};
+}
+
+std::string PrivacyReport::to_html() const {
+  std::string html =
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura privacy report</title><style>"
+      "body { font-family: system-ui, sans-serif; margin: 2em; color: #222; }"
+      "table { border-collapse: collapse; margin: 1em 0; }"
+      "th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: right; }"
+      "th { background: #f3f3f3; } td:first-child { text-align: left; font-family: monospace; }"
+      "</style></head><body>\n<h1>Privacy leakage per obfuscation</h1>\n";
+  html += fmt::format(
+      "<p>{} images. Words drawn onto each image are read back by Tesseract; persons, vehicles and screens "
+      "(NanoDet-m) and faces (YuNet) found in the original are looked for again in the obfuscated image; a "
+      "simple attacker inverts blur (Wiener) and pixelization (bicubic). Lower is more private, except "
+      "bits per pixel, which is the stored size.</p>\n",
+      images.size());
+  html +=
+      "<table><tr><th>method</th><th>words read</th><th>within 1 edit</th>"
+      "<th>persons</th><th>vehicles</th><th>screens</th><th>faces</th>"
+      "<th>attack</th><th>PSNR dB</th><th>SSIM</th><th>bits / pixel</th></tr>\n";
+  for (size_t s = 0; s < schemes.size(); ++s) {
+    const PrivacyMeasurement m = total(s);
+    html += "<tr><td>" + html_escape(names[s]) + "</td>";
+    html += fmt::format("<td>{}/{} ({:.0f}%)</td><td>{:.0f}%</td>", m.text.exact, m.text.rendered,
+                        100 * m.text.exact_fraction(), 100 * m.text.within_one_fraction());
+    for (const std::string& category : privacy_categories()) {
+      const CategoryLeakage& c = m.objects.at(category);
+      html += c.original ? fmt::format("<td>{}/{}</td>", c.recalled, c.original) : std::string("<td>&ndash;</td>");
+    }
+    html += fmt::format("<td>{}</td><td>{}</td><td>{:.3f}</td><td>{:.3f}</td></tr>\n", html_escape(m.attack),
+                        format_db(m.psnr_attack), m.ssim_attack, m.bits_per_pixel);
+  }
+  html += "</table>\n<p>Objects: found again / found in the original (IoU &ge; " +
+          fmt::format("{}", settings.value("min_iou", 0.5)) +
+          "). PSNR and SSIM: the attacker's reconstruction against the input with its words.</p>\n";
+  html += "<h2>Settings</h2>\n<pre>" + html_escape(settings.dump(2)) + "</pre>\n</body></html>\n";
+  return html;
+}
+
+PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const PrivacyReportOptions& options,
+                              const std::function<void(size_t, size_t)>& progress) {
+  options.check();
+  if (inputs.empty()) fail("privacy report: no images given");
+  PrivacyReport report;
+  bool generates_labels = false;
+  for (const ObfuscationScheme& given : options.schemes) {
+    report.names.push_back(display_name(given));
+    report.schemes.push_back(resolve_scheme(given));
+    generates_labels = generates_labels || reads_generated_labels(report.schemes.back(), options.generated_labels_dir);
+  }
+  // The label folder must exist before a labels obfuscator is made.
+  if (generates_labels) fs::create_directories(options.generated_labels_dir);
+  std::vector<std::unique_ptr<Obfuscator>> obfuscators;
+  for (const ObfuscationScheme& scheme : report.schemes) obfuscators.push_back(make_obfuscator(scheme, options.models_dir));
+  const std::unique_ptr<Obfuscator> label_source =
+      generates_labels ? make_obfuscator(ObfuscationScheme::parse("segment(granularity=fine,render=masks)"), options.models_dir)
+                       : nullptr;
+  const TextRecognizer ocr(options.ocr);
+  const PrivateObjectDetector detector(options.models_dir);
+
+  for (const PrivacyInput& input : inputs) report.images.push_back(input.name);
+  report.measurements.assign(inputs.size(), std::vector<PrivacyMeasurement>(report.schemes.size()));
+  std::mutex progress_mutex;
+  size_t done = 0;
+  const size_t total = inputs.size() * report.schemes.size();
+
+  parallel_for(inputs.size(), options.jobs, [&](size_t i) {
+    const PrivacyInput& input = inputs[i];
+    try {
+      const ObfuscationContext context{options.models_dir, options.seed, input.name};
+      const cv::Mat image = downscaled(to_bgr(read_image(input.path)), options.max_side);
+      const RenderedText worded = render_words(image, options.words, image_seed(context));
+      if (label_source) {
+        const ObfuscatedImage segments = label_source->apply(worded.image, context);
+        cv::Mat labels16;
+        segments.labels.convertTo(labels16, CV_16U);
+        fs::path target = options.generated_labels_dir / input.name;
+        target.replace_extension(".png");
+        fs::create_directories(target.parent_path());
+        write_image(target, labels16, ImageFormat::png);
+      }
+      const std::vector<Detection> original_objects = detector.detect(worded.image);
+      for (size_t s = 0; s < report.schemes.size(); ++s) {
+        const ObfuscatedImage obfuscated = obfuscators[s]->apply(worded.image, context);
+        const std::string bytes = encode_image(obfuscated.image, storage_format(obfuscated));
+        const cv::Mat received = decode_image(bytes, {}, input.name);
+        PrivacyMeasurement& m = report.measurements[i][s];
+        m.bits_per_pixel = 8.0 * bytes.size() / (static_cast<double>(received.cols) * received.rows);
+        m.text = measure_text_leakage(worded.words, ocr.read(received));
+        m.objects = measure_object_leakage(original_objects, detector.detect(received), options.min_iou);
+        const Reconstruction reconstruction = invert_obfuscation(report.schemes[s], received, options.inversion);
+        m.attack = reconstruction.attack;
+        m.psnr_output = psnr(received, worded.image);
+        m.ssim_output = ssim(received, worded.image);
+        m.psnr_attack = psnr(reconstruction.image, worded.image);
+        m.ssim_attack = ssim(reconstruction.image, worded.image);
+        if (progress) {
+          std::lock_guard lock(progress_mutex);
+          progress(++done, total);
+        }
+      }
+    } catch (const Error& e) {
+      fail("{}: {}", input.path.string(), e.what());
+    } catch (const cv::Exception& e) {
+      fail("{}: OpenCV error: {}", input.path.string(), e.err);
+    }
+  });
+
+  report.settings = {{"seed", options.seed},
+                     {"max_side", options.max_side},
+                     {"min_iou", options.min_iou},
+                     {"words",
+                      {{"per_image", options.words.words},
+                       {"min_height", options.words.min_height},
+                       {"max_height", options.words.max_height},
+                       {"vocabulary_size", options.words.vocabulary.size()}}},
+                     {"ocr", {{"engine", "tesseract"}, {"language", options.ocr.language}, {"upscale", options.ocr.upscale}}},
+                     {"wiener_noise_to_signal", options.inversion.noise_to_signal}};
+  nlohmann::json fonts = nlohmann::json::array();
+  for (const fs::path& font : options.words.fonts) fonts.push_back(font.filename().string());
+  report.settings["words"]["fonts"] = fonts;
+  return report;
+}
+
+void write_privacy_report(const PrivacyReport& report, const fs::path& dir) {
+  fs::create_directories(dir);
+  write_file_atomic(dir / "privacy.json", report.to_json().dump(2) + "\n");
+  write_file_atomic(dir / "privacy.html", report.to_html());
+}
+
+}  // namespace obscura

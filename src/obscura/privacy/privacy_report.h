@@ -1,0 +1,84 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "obscura/obfuscation/scheme.h"
+#include "obscura/privacy/inversion_attack.h"
+#include "obscura/privacy/object_leakage.h"
+#include "obscura/privacy/ocr.h"
+#include "obscura/privacy/text_leakage.h"
+#include "obscura/privacy/word_rendering.h"
+
+namespace obscura {
+
+struct PrivacyReportOptions {
+  // The schemes measured, as given (resolved internally); see default_privacy_schemes().
+  std::vector<ObfuscationScheme> schemes;
+  WordRenderingOptions words;
+  OcrOptions ocr;
+  InversionOptions inversion;
+  double min_iou = 0.5;  // box overlap for an object to count as found again
+  int max_side = 1024;   // larger images are downscaled to this long side first (0: never)
+  uint64_t seed = 0;     // word placement and obfuscation seeds (mixed with image names)
+  int jobs = 1;          // images measured in parallel
+  std::filesystem::path models_dir;
+  // `labels` schemes need label maps made elsewhere. Those whose dir is this folder get
+  // them here: the fine segmentation of each image with its words drawn, written as
+  // DIR/NAME.png, standing in for a semantic segmenter's output. Empty: none made.
+  std::filesystem::path generated_labels_dir;
+  void check() const;
+};
+
+// Every method of obfuscation/scheme.h at the paper's settings, with and without the text
+// filter where the method has one; `labels` schemes read `labels_dir`.
+std::vector<ObfuscationScheme> default_privacy_schemes(const std::filesystem::path& labels_dir);
+
+struct PrivacyInput {
+  std::filesystem::path path;
+  std::string name;  // relative name: seeds and label maps are keyed by it
+};
+
+// One scheme on one image.
+struct PrivacyMeasurement {
+  TextLeakage text;
+  ObjectLeakage objects;
+  std::string attack;         // see Reconstruction::attack
+  double psnr_output = 0;     // the obfuscated image against the input, dB
+  double ssim_output = 0;
+  double psnr_attack = 0;     // the attacker's reconstruction against the input
+  double ssim_attack = 0;
+  double bits_per_pixel = 0;  // size as `obscura obfuscate` stores it by default
+};
+
+struct PrivacyReport {
+  std::vector<std::string> names;               // display names, data locations left out
+  std::vector<ObfuscationScheme> schemes;       // resolved
+  std::vector<std::string> images;
+  std::vector<std::vector<PrivacyMeasurement>> measurements;  // [image][scheme]
+  nlohmann::json settings;
+
+  // Over all images: counts summed, image qualities and sizes averaged.
+  PrivacyMeasurement total(size_t scheme) const;
+  nlohmann::json to_json() const;
+  // A self-contained page: the summary table and the settings.
+  std::string to_html() const;
+};
+
+// Draws words onto each image (after downscaling), obfuscates it with every scheme,
+// stores and decodes it as `obscura obfuscate` would, and measures what an OCR attacker,
+// the object and face detectors and an inversion attacker get out of it. `progress`
+// (optional) is called with (done, total) image-scheme pairs, from worker threads but
+// never concurrently. Throws naming the image on bad input.
+PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const PrivacyReportOptions& options,
+                              const std::function<void(size_t, size_t)>& progress = {});
+
+// DIR/privacy.json and DIR/privacy.html, each written atomically.
+void write_privacy_report(const PrivacyReport& report, const std::filesystem::path& dir);
+
+}  // namespace obscura

@@ -1,0 +1,123 @@
+#include "obscura/privacy/word_rendering.h"
+
+#include <algorithm>
+
+#include <opencv2/freetype.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "obscura/obfuscation/method.h"
+#include "obscura/util/error.h"
+#include "obscura/util/random.h"
+
+namespace obscura {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kDejaVuDir = "/usr/share/fonts/truetype/dejavu";
+
+// A word drawn alone: its anti-aliased coverage (CV_8UC1, 255 = full ink), cropped to
+// the ink. FreeType's placement of the origin varies with the glyphs, so the ink is
+// found by drawing on a canvas with room on every side rather than from metrics.
+cv::Mat draw_word_coverage(cv::freetype::FreeType2& font, const std::string& text, int height) {
+  int baseline = 0;
+  const cv::Size size = font.getTextSize(text, height, -1, &baseline);
+  cv::Mat canvas = cv::Mat::zeros(size.height + 4 * height, size.width + 2 * height, CV_8UC3);
+  font.putText(canvas, text, cv::Point(height, 2 * height), height, cv::Scalar::all(255), -1, cv::LINE_AA, false);
+  cv::Mat coverage;
+  cv::cvtColor(canvas, coverage, cv::COLOR_BGR2GRAY);
+  const cv::Rect ink = cv::boundingRect(coverage);
+  return ink.area() > 0 ? coverage(ink).clone() : cv::Mat();
+}
+
+bool overlaps_any(const cv::Rect& box, const std::vector<RenderedWord>& placed) {
+  for (const RenderedWord& word : placed) {
+    // Keep a gap of a quarter of the taller word, so that OCR sees separate words.
+    const int gap = std::max(box.height, word.box.height) / 4;
+    const cv::Rect grown(word.box.x - gap, word.box.y - gap, word.box.width + 2 * gap, word.box.height + 2 * gap);
+    if ((grown & box).area() > 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<std::string> WordRenderingOptions::default_vocabulary() {
+  return {"harbour", "station", "private", "market",  "garden",  "bakery",  "museum",  "library",
+          "theatre", "street",  "avenue",  "bridge",  "castle",  "church",  "office",  "hotel",
+          "pharmacy", "school", "river",   "corner",  "window",  "number",  "letter",  "secret",
+          "address", "journal", "morning", "evening", "summer",  "winter",  "yellow",  "orange",
+          "purple",  "silver",  "golden",  "forest",  "valley",  "meadow",  "island",  "village",
+          "kitchen", "doctor",  "lawyer",  "teacher", "pilot",   "farmer",  "painter", "singer"};
+}
+
+std::vector<fs::path> WordRenderingOptions::default_fonts() {
+  return {kDejaVuDir / "DejaVuSans.ttf", kDejaVuDir / "DejaVuSans-Bold.ttf", kDejaVuDir / "DejaVuSerif.ttf",
+          kDejaVuDir / "DejaVuSansMono.ttf", kDejaVuDir / "DejaVuSansCondensed.ttf"};
+}
+
+void WordRenderingOptions::check() const {
+  if (words < 1 || words > 1000) fail("word rendering: words {} must be 1..1000", words);
+  if (min_height < 8 || min_height > max_height || max_height > 1000) {
+    fail("word rendering: heights {}..{} must satisfy 8 <= min_height <= max_height <= 1000", min_height, max_height);
+  }
+  if (attempts_per_word < 1) fail("word rendering: attempts_per_word must be >= 1");
+  if (vocabulary.empty()) fail("word rendering: vocabulary is empty");
+  for (const std::string& word : vocabulary) {
+    if (word.empty() || word.find_first_of(" \t\n") != std::string::npos) {
+      fail("word rendering: vocabulary entry '{}' must be one non-empty word", word);
+    }
+  }
+  if (fonts.empty()) fail("word rendering: no fonts given");
+  for (const fs::path& font : fonts) {
+    if (!fs::is_regular_file(font)) {
+      fail("word rendering: font {} not found (the default fonts come with the Debian package fonts-dejavu-core)",
+           font.string());
+    }
+  }
+}
+
+RenderedText render_words(const cv::Mat& input, const WordRenderingOptions& options, uint64_t seed) {
+  options.check();
+  RenderedText result;
+  result.image = to_bgr(input).clone();
+  std::vector<cv::Ptr<cv::freetype::FreeType2>> fonts;
+  for (const fs::path& file : options.fonts) {
+    fonts.push_back(cv::freetype::createFreeType2());
+    fonts.back()->loadFontData(file.string(), 0);
+  }
+  cv::Mat grey;
+  cv::cvtColor(result.image, grey, cv::COLOR_BGR2GRAY);
+  Random random(seed);
+  for (int w = 0; w < options.words; ++w) {
+    const std::string& text = options.vocabulary[random.uniform_index(static_cast<uint32_t>(options.vocabulary.size()))];
+    const uint32_t font_index = random.uniform_index(static_cast<uint32_t>(fonts.size()));
+    const int height = options.min_height +
+                       static_cast<int>(random.uniform_index(static_cast<uint32_t>(options.max_height - options.min_height + 1)));
+    const cv::Mat coverage = draw_word_coverage(*fonts[font_index], text, height);
+    if (coverage.empty() || coverage.cols >= result.image.cols || coverage.rows >= result.image.rows) continue;
+    for (int attempt = 0; attempt < options.attempts_per_word; ++attempt) {
+      const cv::Rect box(static_cast<int>(random.uniform_index(static_cast<uint32_t>(result.image.cols - coverage.cols))),
+                         static_cast<int>(random.uniform_index(static_cast<uint32_t>(result.image.rows - coverage.rows))),
+                         coverage.cols, coverage.rows);
+      if (overlaps_any(box, result.words)) continue;
+      const bool dark = cv::mean(grey(box))[0] >= 128;
+      // Not pure black or white, so that the ink is not trivially separable by value.
+      const double ink = dark ? 20 + 30 * random.uniform() : 205 + 30 * random.uniform();
+      cv::Mat region = result.image(box);
+      for (int y = 0; y < box.height; ++y) {
+        for (int x = 0; x < box.width; ++x) {
+          const double alpha = coverage.at<uint8_t>(y, x) / 255.0;
+          if (alpha == 0) continue;
+          cv::Vec3b& pixel = region.at<cv::Vec3b>(y, x);
+          for (int c = 0; c < 3; ++c) pixel[c] = cv::saturate_cast<uint8_t>(alpha * ink + (1 - alpha) * pixel[c]);
+        }
+      }
+      result.words.push_back({text, box, height, dark, options.fonts[font_index].filename().string()});
+      break;
+    }
+  }
+  return result;
+}
+
+}  // namespace obscura

@@ -1,0 +1,50 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace obscura {
+
+// Known words drawn onto real images, so that an OCR attacker's success can be scored
+// against ground truth.
+struct WordRenderingOptions {
+  int words = 12;        // words tried per image (fewer are placed where they do not fit)
+  int min_height = 16;   // font height range in pixels; each word draws its own
+  int max_height = 80;
+  std::vector<std::string> vocabulary = default_vocabulary();
+  std::vector<std::filesystem::path> fonts = default_fonts();
+  int attempts_per_word = 50;  // random positions tried before a word is given up
+
+  // Throws naming the field; a missing font names the Debian package that ships it.
+  void check() const;
+
+  // Ordinary English words of 4 to 9 letters: what signs, name plates and papers show.
+  static std::vector<std::string> default_vocabulary();
+  // DejaVu sans, serif, mono, condensed and bold (Debian fonts-dejavu-core).
+  static std::vector<std::filesystem::path> default_fonts();
+};
+
+struct RenderedWord {
+  std::string text;
+  cv::Rect box;      // the word's ink in image pixels
+  int height = 0;    // the font height it was drawn at
+  bool dark = false; // dark ink on a light background, or light on dark
+  std::string font;  // file name of the font
+};
+
+struct RenderedText {
+  cv::Mat image;  // CV_8UC3
+  std::vector<RenderedWord> words;
+};
+
+// Draws words at random positions (never overlapping one another, fully inside the
+// image), random sizes and fonts. Each word's ink is dark where the background under it
+// is light and light where it is dark, so that every word is legible in the original and
+// both polarities occur. The same seed gives the same words, places and fonts.
+RenderedText render_words(const cv::Mat& image, const WordRenderingOptions& options, uint64_t seed);
+
+}  // namespace obscura
