@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "commands.h"
+#include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/privacy_report.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
@@ -77,6 +78,7 @@ void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
     for (const std::string& text : args.methods) {
       ObfuscationScheme scheme = ObfuscationScheme::parse(text);
       if (scheme.method == "labels" && !scheme.params.has("dir")) scheme.params.set("dir", labels_dir.string());
+      resolve_scheme(scheme);  // a typo fails now, before any image is read
       options.schemes.push_back(scheme);
     }
   }

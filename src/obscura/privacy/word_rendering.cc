@@ -1,6 +1,7 @@
 #include "obscura/privacy/word_rendering.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <opencv2/freetype.hpp>
 #include <opencv2/imgproc.hpp>
@@ -62,6 +63,8 @@ void WordRenderingOptions::check() const {
     fail("word rendering: heights {}..{} must satisfy 8 <= min_height <= max_height <= 1000", min_height, max_height);
   }
   if (attempts_per_word < 1) fail("word rendering: attempts_per_word must be >= 1");
+  if (!(max_background_deviation > 0)) fail("word rendering: max_background_deviation must be positive");
+  if (!(min_contrast >= 0 && min_contrast <= 200)) fail("word rendering: min_contrast {} must be 0..200", min_contrast);
   if (vocabulary.empty()) fail("word rendering: vocabulary is empty");
   for (const std::string& word : vocabulary) {
     if (word.empty() || word.find_first_of(" \t\n") != std::string::npos) {
@@ -101,9 +104,13 @@ RenderedText render_words(const cv::Mat& input, const WordRenderingOptions& opti
                          static_cast<int>(random.uniform_index(static_cast<uint32_t>(result.image.rows - coverage.rows))),
                          coverage.cols, coverage.rows);
       if (overlaps_any(box, result.words)) continue;
-      const bool dark = cv::mean(grey(box))[0] >= 128;
+      cv::Scalar mean, deviation;
+      cv::meanStdDev(grey(box), mean, deviation);
+      if (deviation[0] > options.max_background_deviation) continue;
+      const bool dark = mean[0] >= 128;
       // Not pure black or white, so that the ink is not trivially separable by value.
       const double ink = dark ? 20 + 30 * random.uniform() : 205 + 30 * random.uniform();
+      if (std::abs(ink - mean[0]) < options.min_contrast) continue;
       cv::Mat region = result.image(box);
       for (int y = 0; y < box.height; ++y) {
         for (int x = 0; x < box.width; ++x) {

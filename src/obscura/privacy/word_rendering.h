@@ -17,7 +17,12 @@ struct WordRenderingOptions {
   int max_height = 80;
   std::vector<std::string> vocabulary = default_vocabulary();
   std::vector<std::filesystem::path> fonts = default_fonts();
-  int attempts_per_word = 50;  // random positions tried before a word is given up
+  int attempts_per_word = 100;  // random positions tried before a word is given up
+  // Words go where a reader of the original could read them, as on a sign: a background
+  // of little texture (grey-level standard deviation at most this) and ink differing
+  // from its mean by at least `min_contrast` grey levels.
+  double max_background_deviation = 32;
+  double min_contrast = 110;
 
   // Throws naming the field; a missing font names the Debian package that ships it.
   void check() const;
@@ -42,9 +47,9 @@ struct RenderedText {
 };
 
 // Draws words at random positions (never overlapping one another, fully inside the
-// image), random sizes and fonts. Each word's ink is dark where the background under it
-// is light and light where it is dark, so that every word is legible in the original and
-// both polarities occur. The same seed gives the same words, places and fonts.
+// image, on legible backgrounds), random sizes and fonts. Each word's ink is dark where
+// the background under it is light and light where it is dark, so both polarities occur.
+// The same seed gives the same words, places and fonts.
 RenderedText render_words(const cv::Mat& image, const WordRenderingOptions& options, uint64_t seed);
 
 }  // namespace obscura

@@ -1,0 +1,124 @@
+#include "obscura/privacy/privacy_report.h"
+
+#include <filesystem>
+#include <set>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "obscura/obfuscation/obfuscator.h"
+#include "obscura/testing/process.h"
+#include "obscura/testing/testing.h"
+#include "obscura/util/atomic_file.h"
+#include "obscura/util/error.h"
+
+namespace obscura {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<PrivacyInput> lund_images(const std::vector<std::string>& names) {
+  std::vector<PrivacyInput> inputs;
+  for (const std::string& name : names) inputs.push_back({testing::shared_data_dir() / "lund/images" / name, name});
+  return inputs;
+}
+
+// The acceptance: on real photos with words drawn in, OCR reads most words of
+// the original and none of segment borders with the text filter.
+TEST(PrivacyReport, OriginalLeaksMostWordsSegmentWithTextFilterNone) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  PrivacyReportOptions options;
+  options.models_dir = testing::shared_models_dir();
+  options.schemes = {ObfuscationScheme::parse("original"),
+                     ObfuscationScheme::parse("segment(granularity=fine,render=borders,text-filter=1)")};
+  options.jobs = 2;
+  const PrivacyReport report = measure_privacy(lund_images({"01.jpg", "05.jpg"}), options);
+  const PrivacyMeasurement original = report.total(0), filtered = report.total(1);
+  ASSERT_GE(original.text.rendered, 16);
+  EXPECT_GT(original.text.exact_fraction(), 0.5);
+  EXPECT_GE(original.text.within_one, original.text.exact);
+  EXPECT_EQ(filtered.text.rendered, original.text.rendered);
+  EXPECT_EQ(filtered.text.exact, 0);
+  EXPECT_EQ(filtered.text.within_one, 0);
+  // What the originals' detectors found is found again in the (JPEG-stored) original.
+  for (const auto& [category, leakage] : original.objects) EXPECT_GE(leakage.recalled, leakage.original * 0.8) << category;
+  EXPECT_EQ(original.attack, "none");
+  EXPECT_GT(original.ssim_attack, 0.95);
+  EXPECT_LT(filtered.ssim_attack, 0.5);
+  // Borders are stored one bit per pixel and compress below that.
+  EXPECT_LT(filtered.bits_per_pixel, 1.0);
+  EXPECT_GT(original.bits_per_pixel, filtered.bits_per_pixel);
+}
+
+TEST(PrivacyReport, DefaultSchemesCoverEveryMethod) {
+  std::set<std::string> covered;
+  for (const ObfuscationScheme& scheme : default_privacy_schemes("/tmp/labels")) {
+    covered.insert(scheme.method);
+    EXPECT_NO_THROW(resolve_scheme(scheme)) << scheme.to_string();
+  }
+  for (const MethodInfo& method : list_methods()) EXPECT_TRUE(covered.count(method.name)) << method.name;
+}
+
+TEST(PrivacyReport, RejectsBadOptions) {
+  PrivacyReportOptions options;
+  EXPECT_THROW(options.check(), Error);  // no schemes
+  options.schemes = {ObfuscationScheme::parse("original")};
+  options.min_iou = 0;
+  EXPECT_THROW(options.check(), Error);
+  options.min_iou = 0.5;
+  options.max_side = 10;
+  EXPECT_THROW(options.check(), Error);
+  options.max_side = 0;
+  options.jobs = 0;
+  EXPECT_THROW(options.check(), Error);
+  options.jobs = 1;
+  EXPECT_THROW(measure_privacy({}, options), Error);
+}
+
+// The acceptance: `obscura privacy-report` measures every method on Lund (one
+// downscaled image keeps the test short) and writes the JSON and the HTML table.
+TEST(PrivacyReportCli, ReportsEveryMethodOnLund) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  const fs::path out = testing::temp_dir("privacy_cli");
+  const std::string command =
+      testing::shell_quote(testing::cli_path().string()) + " --quiet privacy-report --images " +
+      testing::shell_quote((testing::shared_data_dir() / "lund/images").string()) + " --out " +
+      testing::shell_quote(out.string()) + " --max-images 1 --max-side 512 --words 8 --jobs 1";
+  const testing::CommandResult result = testing::run_command(command);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const nlohmann::json report = nlohmann::json::parse(read_file(out / "privacy.json"));
+  const std::string html = read_file(out / "privacy.html");
+  ASSERT_EQ(report["images"].size(), 1u);
+  std::set<std::string> methods;
+  for (const auto& method : report["methods"]) {
+    methods.insert(method["scheme"]["method"].get<std::string>());
+    EXPECT_NE(html.find(method["name"].get<std::string>()), std::string::npos) << method["name"];
+    const auto& text = method["text"];
+    EXPECT_GE(text["rendered"].get<int>(), 1);
+    EXPECT_LE(text["exact"].get<int>(), text["within_one"].get<int>());
+    EXPECT_GT(method["bits_per_pixel"].get<double>(), 0);
+    EXPECT_EQ(method["per_image"].size(), 1u);
+  }
+  for (const MethodInfo& method : list_methods()) EXPECT_TRUE(methods.count(method.name)) << method.name;
+  // The labels schemes read segmentations written beside the report.
+  EXPECT_TRUE(fs::exists(out / "label-maps/01.png"));
+}
+
+TEST(PrivacyReportCli, FailsWithAReasonOnBadInput) {
+  const fs::path out = testing::temp_dir("privacy_cli_bad");
+  const std::string cli = testing::shell_quote(testing::cli_path().string());
+  testing::CommandResult result = testing::run_command(cli + " privacy-report --images /nonexistent --out " +
+                                                       testing::shell_quote(out.string()));
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_NE(result.output.find("/nonexistent is not a folder"), std::string::npos) << result.output;
+  result = testing::run_command(cli + " privacy-report --images " + testing::shell_quote(out.string()) + " --out " +
+                                testing::shell_quote(out.string()) + " --methods 'nosuch'");
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_NE(result.output.find("nosuch"), std::string::npos) << result.output;
+  EXPECT_FALSE(fs::exists(out / "privacy.json"));
+}
+
+}  // namespace
+}  // namespace obscura

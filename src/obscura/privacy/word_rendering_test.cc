@@ -1,0 +1,101 @@
+#include "obscura/privacy/word_rendering.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "obscura/io/image_codec.h"
+#include "obscura/testing/testing.h"
+#include "obscura/util/error.h"
+
+namespace obscura {
+namespace {
+
+namespace fs = std::filesystem;
+
+#define REQUIRE_FONTS()                                                                        \
+  do {                                                                                         \
+    for (const fs::path& font : WordRenderingOptions::default_fonts())                         \
+      if (!fs::exists(font)) GTEST_SKIP() << font << " not found (Debian fonts-dejavu-core)"; \
+  } while (0)
+
+TEST(WordRendering, PlacesLegibleNonOverlappingWordsInsideTheImage) {
+  REQUIRE_FONTS();
+  OBSCURA_REQUIRE_DATA();
+  const cv::Mat image = read_image(testing::shared_data_dir() / "lund/images/01.jpg");
+  WordRenderingOptions options;
+  const RenderedText rendered = render_words(image, options, 3);
+  ASSERT_EQ(rendered.image.size(), image.size());
+  // Sky, walls and street leave room for most of the words.
+  EXPECT_GE(rendered.words.size(), 8u);
+  bool dark = false, light = false;
+  const cv::Rect frame(0, 0, image.cols, image.rows);
+  for (size_t i = 0; i < rendered.words.size(); ++i) {
+    const RenderedWord& word = rendered.words[i];
+    EXPECT_EQ(word.box & frame, word.box) << word.text;
+    EXPECT_GE(word.height, options.min_height);
+    EXPECT_LE(word.height, options.max_height);
+    // Ink is at most as tall as the font's full height (ascender to descender).
+    EXPECT_LE(word.box.height, word.height * 1.3) << word.text;
+    EXPECT_NE(std::find(options.vocabulary.begin(), options.vocabulary.end(), word.text), options.vocabulary.end());
+    for (size_t j = i + 1; j < rendered.words.size(); ++j) EXPECT_EQ((word.box & rendered.words[j].box).area(), 0);
+    // The ink changed the pixels under the word's box, and nowhere else.
+    cv::Mat difference;
+    cv::absdiff(rendered.image(word.box), image(word.box), difference);
+    EXPECT_GT(cv::countNonZero(difference.reshape(1) > 60), word.box.area() / 20) << word.text;
+    (word.dark ? dark : light) = true;
+  }
+  EXPECT_TRUE(dark);
+  EXPECT_TRUE(light);
+  cv::Mat outside = cv::Mat::ones(image.size(), CV_8U);
+  for (const RenderedWord& word : rendered.words) outside(word.box).setTo(0);
+  cv::Mat difference;
+  cv::absdiff(rendered.image, image, difference);
+  cv::cvtColor(difference, difference, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::countNonZero(difference & outside), 0);
+}
+
+TEST(WordRendering, SameSeedSameWordsOtherSeedOthers) {
+  REQUIRE_FONTS();
+  const cv::Mat image(400, 600, CV_8UC3, cv::Scalar(210, 215, 220));
+  const RenderedText a = render_words(image, {}, 11), b = render_words(image, {}, 11), c = render_words(image, {}, 12);
+  ASSERT_EQ(a.words.size(), b.words.size());
+  for (size_t i = 0; i < a.words.size(); ++i) {
+    EXPECT_EQ(a.words[i].text, b.words[i].text);
+    EXPECT_EQ(a.words[i].box, b.words[i].box);
+  }
+  EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0);
+  EXPECT_GT(cv::norm(a.image, c.image, cv::NORM_INF), 0);
+  // A light plain background gets dark ink only.
+  for (const RenderedWord& word : a.words) EXPECT_TRUE(word.dark);
+}
+
+TEST(WordRendering, NoWordOnABackgroundWithoutContrast) {
+  REQUIRE_FONTS();
+  // Mid grey: neither dark nor light ink differs from it by the required contrast.
+  const cv::Mat image(300, 400, CV_8UC3, cv::Scalar::all(128));
+  EXPECT_TRUE(render_words(image, {}, 1).words.empty());
+}
+
+TEST(WordRendering, RejectsBadOptions) {
+  const cv::Mat image(100, 100, CV_8UC3, cv::Scalar::all(255));
+  WordRenderingOptions options;
+  options.fonts = {"/nonexistent/font.ttf"};
+  try {
+    render_words(image, options, 0);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("fonts-dejavu-core"), std::string::npos) << e.what();
+  }
+  options = {};
+  options.min_height = 90;
+  EXPECT_THROW(render_words(image, options, 0), Error);
+  options = {};
+  options.vocabulary = {"two words"};
+  EXPECT_THROW(render_words(image, options, 0), Error);
+}
+
+}  // namespace
+}  // namespace obscura
