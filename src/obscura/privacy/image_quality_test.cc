@@ -19,10 +19,11 @@ cv::Mat noisy(const cv::Mat& image, double sigma, uint64_t seed) {
   return out;
 }
 
-cv::Mat gradient(int rows, int cols) {
+// 4-pixel squares of grey levels 40 and 200: texture at every window position.
+cv::Mat checkerboard(int rows, int cols) {
   cv::Mat image(rows, cols, CV_8UC1);
   for (int y = 0; y < rows; ++y)
-    for (int x = 0; x < cols; ++x) image.at<uint8_t>(y, x) = static_cast<uint8_t>((x * 3 + y * 2) % 256);
+    for (int x = 0; x < cols; ++x) image.at<uint8_t>(y, x) = ((x / 4 + y / 4) % 2) ? 200 : 40;
   return image;
 }
 
@@ -36,7 +37,7 @@ TEST(ImageQuality, PsnrOfAKnownError) {
 }
 
 TEST(ImageQuality, SsimIsOneForIdenticalAndFallsWithNoise) {
-  const cv::Mat image = gradient(80, 100);
+  const cv::Mat image = checkerboard(80, 100);
   EXPECT_NEAR(ssim(image, image), 1.0, 1e-12);
   const double slight = ssim(image, noisy(image, 5, 1));
   const double heavy = ssim(image, noisy(image, 40, 2));
