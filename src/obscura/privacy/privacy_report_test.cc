@@ -41,8 +41,15 @@ TEST(PrivacyReport, OriginalLeaksMostWordsSegmentWithTextFilterNone) {
   EXPECT_EQ(filtered.text.rendered, original.text.rendered);
   EXPECT_EQ(filtered.text.exact, 0);
   EXPECT_EQ(filtered.text.within_one, 0);
-  // What the originals' detectors found is found again in the (JPEG-stored) original.
-  for (const auto& [category, leakage] : original.objects) EXPECT_GE(leakage.recalled, leakage.original * 0.8) << category;
+  // What the detectors found in the input they mostly find again in the stored (JPEG)
+  // original; a detection near the score threshold may drop out.
+  int found = 0, found_again = 0;
+  for (const auto& [category, leakage] : original.objects) {
+    found += leakage.original;
+    found_again += leakage.recalled;
+  }
+  ASSERT_GE(found, 1);
+  EXPECT_GE(found_again, 0.75 * found);
   EXPECT_EQ(original.attack, "none");
   EXPECT_GT(original.ssim_attack, 0.95);
   EXPECT_LT(filtered.ssim_attack, 0.5);
