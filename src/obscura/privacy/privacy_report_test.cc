@@ -116,7 +116,10 @@ TEST(PrivacyReportCli, ReportsEveryMethodOnLund) {
 TEST(PrivacyReportCli, FailsWithAReasonOnBadInput) {
   const fs::path out = testing::temp_dir("privacy_cli_bad");
   const std::string cli = testing::shell_quote(testing::cli_path().string());
-  testing::CommandResult result = testing::run_command(cli + " privacy-report --images /nonexistent --out " +
+  testing::CommandResult result = testing::run_command(cli + " privacy-report --help");
+  EXPECT_EQ(result.exit_code, 0);
+  EXPECT_NE(result.output.find("privacy.json"), std::string::npos) << result.output;
+  result = testing::run_command(cli + " privacy-report --images /nonexistent --out " +
                                                        testing::shell_quote(out.string()));
   EXPECT_EQ(result.exit_code, 1);
   EXPECT_NE(result.output.find("/nonexistent is not a folder"), std::string::npos) << result.output;
