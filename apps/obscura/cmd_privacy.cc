@@ -47,7 +47,9 @@ std::vector<PrivacyInput> collect_images(const fs::path& dir, int max_images) {
   std::vector<PrivacyInput> inputs;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
     if (entry.is_regular_file() && is_image_file(entry.path())) {
-      inputs.push_back({entry.path(), fs::relative(entry.path(), dir).generic_string()});
+      // lexically: fs::relative would resolve symbolic links and name a linked photo by
+      // its target's path.
+      inputs.push_back({entry.path(), entry.path().lexically_relative(dir).generic_string()});
     }
   }
   std::sort(inputs.begin(), inputs.end(), [](const PrivacyInput& a, const PrivacyInput& b) { return a.name < b.name; });

@@ -208,6 +208,15 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
   options.check();
   if (inputs.empty()) fail("privacy report: no images given");
   PrivacyReport report;
+  for (const PrivacyInput& input : inputs) {
+    // Names key the label maps written under generated_labels_dir: they must stay inside.
+    const fs::path name(input.name);
+    if (input.name.empty() || name.is_absolute() || std::find(name.begin(), name.end(), "..") != name.end()) {
+      fail("privacy report: image name '{}' of {} must be a relative path without '..'", input.name,
+           input.path.string());
+    }
+    report.images.push_back(input.name);
+  }
   bool generates_labels = false;
   for (const ObfuscationScheme& given : options.schemes) {
     report.names.push_back(display_name(given));
@@ -224,7 +233,7 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
   const TextRecognizer ocr(options.ocr);
   const PrivateObjectDetector detector(options.models_dir);
 
-  for (const PrivacyInput& input : inputs) report.images.push_back(input.name);
+
   report.measurements.assign(inputs.size(), std::vector<PrivacyMeasurement>(report.schemes.size()));
   std::mutex progress_mutex;
   size_t done = 0;

@@ -41,15 +41,11 @@ TEST(PrivacyReport, OriginalLeaksMostWordsSegmentWithTextFilterNone) {
   EXPECT_EQ(filtered.text.rendered, original.text.rendered);
   EXPECT_EQ(filtered.text.exact, 0);
   EXPECT_EQ(filtered.text.within_one, 0);
-  // What the detectors found in the input they mostly find again in the stored (JPEG)
-  // original; a detection near the score threshold may drop out.
-  int found = 0, found_again = 0;
-  for (const auto& [category, leakage] : original.objects) {
-    found += leakage.original;
-    found_again += leakage.recalled;
-  }
-  ASSERT_GE(found, 1);
-  EXPECT_GE(found_again, 0.75 * found);
+  // The person the detector finds in the input it finds again in the stored (JPEG)
+  // original, and nowhere in the borders.
+  ASSERT_GE(original.objects.at("person").original, 1);
+  EXPECT_EQ(original.objects.at("person").recalled, original.objects.at("person").original);
+  EXPECT_EQ(filtered.objects.at("person").obfuscated, 0);
   EXPECT_EQ(original.attack, "none");
   EXPECT_GT(original.ssim_attack, 0.95);
   EXPECT_LT(filtered.ssim_attack, 0.5);
@@ -81,6 +77,15 @@ TEST(PrivacyReport, RejectsBadOptions) {
   EXPECT_THROW(options.check(), Error);
   options.jobs = 1;
   EXPECT_THROW(measure_privacy({}, options), Error);
+  // A name that climbs out of the label folder is refused before any file is written.
+  for (const char* name : {"../a.jpg", "/tmp/a.jpg", ""}) {
+    try {
+      measure_privacy({{"/tmp/a.jpg", name}}, options);
+      ADD_FAILURE() << "accepted the image name '" << name << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("relative path"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The acceptance: `obscura privacy-report` measures every method on Lund (one
@@ -90,7 +95,8 @@ TEST(PrivacyReportCli, ReportsEveryMethodOnLund) {
   OBSCURA_REQUIRE_MODELS();
   const fs::path out = testing::temp_dir("privacy_cli");
   const std::string command =
-      testing::shell_quote(testing::cli_path().string()) + " --quiet privacy-report --images " +
+      testing::shell_quote(testing::cli_path().string()) + " --quiet --models-dir " +
+      testing::shell_quote(testing::shared_models_dir().string()) + " privacy-report --images " +
       testing::shell_quote((testing::shared_data_dir() / "lund/images").string()) + " --out " +
       testing::shell_quote(out.string()) + " --max-images 1 --max-side 512 --words 8 --jobs 1";
   const testing::CommandResult result = testing::run_command(command);
