@@ -72,7 +72,9 @@ std::vector<InputImage> collect_inputs(const std::vector<std::string>& inputs) {
       std::vector<InputImage> found;
       for (const auto& entry : fs::recursive_directory_iterator(path)) {
         if (entry.is_regular_file() && has_image_extension(entry.path())) {
-          found.push_back({entry.path(), fs::relative(entry.path(), path).generic_string()});
+          // Lexically: fs::relative resolves symbolic links, and a linked file would be named
+          // '../..' and written outside --out.
+          found.push_back({entry.path(), entry.path().lexically_relative(path).generic_string()});
         }
       }
       std::sort(found.begin(), found.end(), [](const InputImage& a, const InputImage& b) { return a.name < b.name; });
