@@ -24,5 +24,7 @@ void add_match_command(CLI::App& app, const GlobalOptions& global);
 void add_map_command(CLI::App& app, const GlobalOptions& global);
 void add_localize_command(CLI::App& app, const GlobalOptions& global);
 void add_eval_command(CLI::App& app, const GlobalOptions& global);
+void add_serve_command(CLI::App& app, const GlobalOptions& global);
+void add_client_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace obscura::cli

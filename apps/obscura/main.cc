@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   add_map_command(app, global);
   add_localize_command(app, global);
   add_eval_command(app, global);
+  add_serve_command(app, global);
+  add_client_command(app, global);
 
   try {
     app.parse(argc, argv);

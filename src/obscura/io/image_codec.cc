@@ -47,8 +47,8 @@ void check_pixel_count(size_t width, size_t height, const DecodeOptions& options
   // Division, not multiplication: a forged header must not overflow the check.
   if (width > options.max_pixels / height || width > static_cast<size_t>(INT32_MAX) ||
       height > static_cast<size_t>(INT32_MAX)) {
-    fail("{}: {} header claims {}x{} pixels, more than the limit of {} pixels", name, what, width,
-         height, options.max_pixels);
+    throw PixelLimitError(fmt::format("{}: {} header claims {}x{} pixels, more than the limit of {} pixels", name,
+                                      what, width, height, options.max_pixels));
   }
 }
 
@@ -522,6 +522,10 @@ std::string encode_image(const cv::Mat& image, ImageFormat format, const EncodeO
     case ImageFormat::pbm_zst: return encode_pbm_zst(image, options.zstd_level);
   }
   fail("unknown image format");
+}
+
+bool has_image_signature(std::string_view bytes) {
+  return is_jpeg(bytes) || is_png(bytes) || is_zstd(bytes) || is_pbm(bytes);
 }
 
 cv::Mat decode_image(std::string_view bytes, const DecodeOptions& options, std::string_view name) {

@@ -7,6 +7,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "obscura/util/error.h"
+
 namespace obscura {
 
 // How obfuscated images are stored and sent. The two bilevel formats keep one bit per
@@ -40,6 +42,13 @@ bool is_two_valued(const cv::Mat& image);
 // throw unless is_two_valued(image).
 std::string encode_image(const cv::Mat& image, ImageFormat format, const EncodeOptions& options = {});
 
+// Thrown by decode_image when a header claims more pixels than DecodeOptions::max_pixels,
+// so a server can tell a refused decompression bomb from a corrupt image.
+class PixelLimitError : public Error {
+ public:
+  using Error::Error;
+};
+
 struct DecodeOptions {
   // Images with more pixels are refused from their header, before any pixel buffer is
   // allocated (JPEG, PNG, PBM and PBM+zstd read their headers themselves).
@@ -51,6 +60,10 @@ struct DecodeOptions {
   bool allow_other_formats = true;
   void check() const;
 };
+
+// True when `bytes` start with the signature of JPEG, PNG, PBM (P4) or zstd: the inputs
+// decode_image reads itself, checking the pixel count from the header.
+bool has_image_signature(std::string_view bytes);
 
 // Decodes bytes whose format is recognised from their signature: JPEG, PNG (any bit
 // depth), PBM (P4), PBM+zstd, and with allow_other_formats whatever OpenCV reads.

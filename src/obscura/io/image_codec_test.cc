@@ -226,6 +226,10 @@ TEST(ImageCodec, HugeHeadersAreRefusedBeforeAllocation) {
     }
     EXPECT_NE(error_of([&] { decode_image(jpg, options, "big.jpg"); }).find("20000x20000 pixels, more than the limit"),
               std::string::npos);
+    EXPECT_TRUE(has_image_signature(jpg));
+    EXPECT_FALSE(has_image_signature("{\"not\": \"an image\"}"));
+    // Its own type, so a server answers "too large" rather than "corrupt".
+    EXPECT_THROW(decode_image(jpg, options, "big.jpg"), PixelLimitError);
   }
 }
 

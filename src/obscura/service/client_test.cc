@@ -1,0 +1,70 @@
+#include "obscura/service/client.h"
+
+#include <gtest/gtest.h>
+
+#include "obscura/localization/localizer.h"
+#include "obscura/localization/map_database.h"
+#include "obscura/testing/small_maps.h"
+#include "obscura/testing/testing.h"
+#include "obscura/util/error.h"
+
+namespace obscura {
+namespace {
+
+TEST(MapInfo, FromJsonNamesWhatIsMissing) {
+  const nlohmann::json good = {{"scheme", {{"method", "canny"}, {"params", nlohmann::json::object()}}},
+                               {"query_form", "two-valued"},
+                               {"references", 5},
+                               {"retrieval", {{"method", "none"}}},
+                               {"client_computes_descriptor", false}};
+  const MapInfo info = MapInfo::from_json(good);
+  EXPECT_EQ(info.scheme.method, "canny");
+  EXPECT_FALSE(info.scheme.params.values().empty()) << "the scheme comes back resolved";
+  EXPECT_EQ(info.references, 5);
+  nlohmann::json missing = good;
+  missing.erase("query_form");
+  EXPECT_THROW(MapInfo::from_json(missing), Error);
+  EXPECT_THROW(MapInfo::from_json(nlohmann::json::array()), Error);
+}
+
+TEST(ServiceClient, RefusesUrlsItCannotUse) {
+  EXPECT_THROW(ServiceClient("ftp://example.org", {}), Error);
+  ClientOptions options;
+  options.timeout_s = 0;
+  EXPECT_THROW(ServiceClient("http://127.0.0.1:1", options), Error);
+  // Nothing listens on port 1: no answer is an error, not a reply.
+  ServiceClient client("http://127.0.0.1:1", {});
+  EXPECT_THROW(client.get("/healthz"), Error);
+}
+
+// The client encodes a photo exactly as the localizer does for `obscura localize`, so
+// the server sees the same image and descriptor.
+TEST(QueryEncoder, MatchesTheLocalizersOwnQueryPreparation) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  const testing::SmallFountain& scene = testing::small_fountain();
+  const Localizer localizer(scene.map("canny"), {testing::shared_models_dir(), std::nullopt});
+  MapInfo info;
+  info.scheme = localizer.query_scheme();
+  info.retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
+  info.client_computes_descriptor = true;
+  EXPECT_THROW(QueryEncoder(info, std::nullopt, testing::shared_models_dir()), Error);
+
+  const auto vocabulary = MapDatabase::open(scene.map("canny")).get_blob("vlad_vocabulary");
+  ASSERT_TRUE(vocabulary.has_value());
+  const QueryEncoder encoder(info, vocabulary, testing::shared_models_dir());
+  const std::string name = scene.queries[0];
+  const cv::Mat photo = read_image(scene.image(name));
+  const EncodedQuery query = encoder.encode(photo, name, 0);
+  EXPECT_EQ(query.format, ImageFormat::bilevel_png);
+  const cv::Mat sent = decode_image(query.image);
+  const cv::Mat expected = localizer.obfuscate_query(photo, name, 0);
+  ASSERT_EQ(sent.size(), expected.size());
+  EXPECT_EQ(cv::countNonZero(sent != expected), 0);
+  ASSERT_TRUE(query.global_descriptor.has_value());
+  EXPECT_EQ(*query.global_descriptor, *localizer.global_descriptor(photo));
+  EXPECT_LT(query.image.size(), photo.total() / 4) << "a bilevel PNG is far smaller than the photo";
+}
+
+}  // namespace
+}  // namespace obscura

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "obscura/geometry/camera.h"
+#include "obscura/geometry/rigid3d.h"
+
+namespace obscura::testing {
+
+// fountain-P11 at a quarter of its size (768x512), so maps build and queries localize in
+// well under a second each: references 0002-0004 and 0006-0007; 0001, 0005 and 0008 are
+// left out as queries.
+struct SmallFountain {
+  std::filesystem::path images_dir;  // downscaled photos (PNG, named as in the model)
+  std::filesystem::path model_dir;   // COLMAP text model of every image, cameras scaled
+  std::vector<std::string> references, queries;
+
+  Camera camera(const std::string& name) const;
+  Rigid3d cam_from_world(const std::string& name) const;
+  std::filesystem::path image(const std::string& name) const { return images_dir / name; }
+  // The map of the references obfuscated with `scheme` (e.g. "canny"), built on first use
+  // in this process (SIFT features, VLAD on the original photos with 16 clusters).
+  std::filesystem::path map(const std::string& scheme) const;
+};
+
+// Empty images_dir when the shared data are absent.
+const SmallFountain& small_fountain();
+
+}  // namespace obscura::testing
