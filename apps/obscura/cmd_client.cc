@@ -11,7 +11,7 @@
 #include "obscura/io/pose_file.h"
 #include "obscura/service/api_key.h"
 #include "obscura/service/client.h"
-#include "obscura/service/load_test.h"
+#include "obscura/service/load_generator.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
 

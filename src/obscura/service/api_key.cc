@@ -37,7 +37,7 @@ bool constant_time_equals(std::string_view a, std::string_view b) {
 std::string read_api_key_file(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path)) fail("--api-key-file {}: no such file", path.string());
   const std::string contents = read_file(path);
-  const std::string_view first_line = contents.substr(0, contents.find('\n'));
+  const std::string_view first_line = std::string_view(contents).substr(0, contents.find('\n'));
   const std::string key(trim(first_line));
   if (key.empty()) fail("--api-key-file {}: the first line is empty (expected the API key)", path.string());
   if (key.size() < 16) {

@@ -12,15 +12,18 @@ namespace obscura {
 namespace {
 
 TEST(MapInfo, FromJsonNamesWhatIsMissing) {
+  RetrievalConfig no_retrieval;
+  no_retrieval.method = "none";
   const nlohmann::json good = {{"scheme", {{"method", "canny"}, {"params", nlohmann::json::object()}}},
                                {"query_form", "two-valued"},
                                {"references", 5},
-                               {"retrieval", {{"method", "none"}}},
+                               {"retrieval", no_retrieval.to_json()},
                                {"client_computes_descriptor", false}};
   const MapInfo info = MapInfo::from_json(good);
   EXPECT_EQ(info.scheme.method, "canny");
   EXPECT_FALSE(info.scheme.params.values().empty()) << "the scheme comes back resolved";
   EXPECT_EQ(info.references, 5);
+  EXPECT_EQ(info.retrieval.method, "none");
   nlohmann::json missing = good;
   missing.erase("query_form");
   EXPECT_THROW(MapInfo::from_json(missing), Error);

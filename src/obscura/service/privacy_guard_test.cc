@@ -48,7 +48,7 @@ TEST(PrivacyGuard, QueryFormFollowsTheScheme) {
 TEST(PrivacyGuard, PhotoSentToABordersMapIsRefusedWithAReason) {
   OBSCURA_REQUIRE_DATA();
   const cv::Mat image = photo();
-  for (const std::string& text : {"canny", "segment(granularity=coarse,render=borders)"}) {
+  for (const std::string text : {"canny", "segment(granularity=coarse,render=borders)"}) {
     const ObfuscationScheme borders = scheme(text);
     const std::string reason = refusal(image, borders);
     EXPECT_NE(reason.find("3 channel(s)"), std::string::npos) << reason;

@@ -6,6 +6,7 @@
 
 #include <httplib.h>
 
+#include "obscura/localization/map_config.h"
 #include "obscura/localization/map_database.h"
 #include "obscura/service/api_key.h"
 #include "obscura/service/metrics.h"

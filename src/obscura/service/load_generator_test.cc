@@ -1,4 +1,4 @@
-#include "obscura/service/load_test.h"
+#include "obscura/service/load_generator.h"
 
 #include <atomic>
 #include <thread>
