@@ -82,14 +82,6 @@ ClientOptions client_options(const ClientArgs& args) {
   return options;
 }
 
-[[noreturn]] void fail_with_reply(const ServiceReply& reply) {
-  if (reply.body.is_object() && reply.body.contains("error")) {
-    fail("server answered {} ({}): {}", reply.status, reply.body["error"].value("type", ""),
-         reply.body["error"].value("message", ""));
-  }
-  fail("server answered {}", reply.status);
-}
-
 void add_localize_subcommand(CLI::App* client, const GlobalOptions& global) {
   auto args = std::make_shared<ClientArgs>();
   CLI::App* command = client->add_subcommand(
@@ -104,7 +96,7 @@ void add_localize_subcommand(CLI::App* client, const GlobalOptions& global) {
     ServiceClient client(args->server, client_options(*args));
     const PreparedQuery query = prepare(*args, client, global);
     const ServiceReply reply = client.localize(query.encoded, query.name, query.camera, query.options);
-    if (reply.status != 200) fail_with_reply(reply);
+    if (reply.status != 200) fail("server answered {}", describe_error(reply));
     const size_t descriptor_bytes = query.encoded.global_descriptor ? query.encoded.global_descriptor->size() * 4 : 0;
     if (args->json) {
       nlohmann::json json = reply.body;

@@ -61,6 +61,14 @@ EncodedQuery QueryEncoder::encode(const cv::Mat& original, const std::string& na
   return query;
 }
 
+std::string describe_error(const ServiceReply& reply) {
+  if (reply.body.is_object() && reply.body.contains("error") && reply.body["error"].is_object()) {
+    const nlohmann::json& error = reply.body["error"];
+    return fmt::format("{} ({}): {}", reply.status, error.value("type", ""), error.value("message", ""));
+  }
+  return std::to_string(reply.status);
+}
+
 void ClientOptions::check() const {
   if (connect_timeout_s < 1) fail("--connect-timeout must be at least 1 s");
   if (timeout_s < 1) fail("--timeout must be at least 1 s");
@@ -105,7 +113,7 @@ ServiceReply ServiceClient::get(const std::string& path) {
 
 MapInfo ServiceClient::map_info() {
   const ServiceReply reply = get("/v1/map");
-  if (reply.status != 200) fail("{}/v1/map: status {}: {}", impl_->url, reply.status, reply.body.dump());
+  if (reply.status != 200) fail("{}/v1/map: server answered {}", impl_->url, describe_error(reply));
   return MapInfo::from_json(reply.body);
 }
 

@@ -77,6 +77,9 @@ struct ServiceReply {
   double seconds = 0;
 };
 
+// "401 (unauthorized): missing API key ..." for an error reply.
+std::string describe_error(const ServiceReply& reply);
+
 // A connection to one server. Not for concurrent use: give each thread its own.
 class ServiceClient {
  public:

@@ -102,10 +102,12 @@ struct LocalizationServer::Impl {
 
   // Error messages come from the library, which names files; a client learns none.
   std::string scrubbed(std::string message) const {
+    constexpr std::string_view kReplacement = "the map";
     for (const std::string& path : {fs::absolute(map_path).string(), map_path.string()}) {
-      if (path.empty()) continue;
-      for (size_t at = message.find(path); at != std::string::npos; at = message.find(path)) {
-        message.replace(at, path.size(), "the map");
+      // A bare file name ("scene.obscura") names nothing on the server and may be a common word.
+      if (path.find('/') == std::string::npos) continue;
+      for (size_t at = message.find(path); at != std::string::npos; at = message.find(path, at + kReplacement.size())) {
+        message.replace(at, path.size(), kReplacement);
       }
     }
     return message;

@@ -238,6 +238,40 @@ TEST_F(ServerTest, PosesEqualTheLibraryAndTheCliForTheSameInputsAndSeed) {
   EXPECT_LT(rotation_distance_deg(cam_from_world, scene().cam_from_world(name)), 1.0);
 }
 
+TEST_F(ServerTest, ClientCliPrintsThePoseOfLocalizeAndBenchReports) {
+  const fs::path key_file = testing::temp_dir("service_cli") / "key.txt";
+  write_file_atomic(key_file, kApiKey + "\n");
+  const std::string name = "0005.jpg";
+  const std::string common = testing::shell_quote(testing::cli_path()) + " --quiet --models-dir " +
+                             testing::shell_quote(testing::shared_models_dir());
+  const std::string query = " --image " + testing::shell_quote(scene().image(name)) + " --camera " +
+                            testing::shell_quote(scene().camera(name).to_string()) + " --ransac-seed 3";
+  const testing::CommandResult local =
+      testing::run_command(common + " localize --map " + testing::shell_quote(map_) + query);
+  ASSERT_EQ(local.exit_code, 0) << local.output;
+  auto client = [&](const std::string& subcommand) {
+    return common + " client " + subcommand + " --server " + url() + " --api-key-file " +
+           testing::shell_quote(key_file) + query;
+  };
+  const testing::CommandResult remote = testing::run_command(client("localize"));
+  ASSERT_EQ(remote.exit_code, 0) << remote.output;
+  EXPECT_EQ(remote.output, local.output);  // `name qw qx qy qz tx ty tz`, the same digits
+
+  const testing::CommandResult no_key = testing::run_command(
+      common + " client localize --server " + url() + query + " 2>&1");
+  EXPECT_EQ(no_key.exit_code, 1);
+  EXPECT_NE(no_key.output.find("401 (unauthorized)"), std::string::npos) << no_key.output;
+
+  const testing::CommandResult bench = testing::run_command(
+      client("bench") + " --concurrency 2 --duration 1");
+  ASSERT_EQ(bench.exit_code, 0) << bench.output;
+  const nlohmann::json report = nlohmann::json::parse(bench.output);
+  EXPECT_EQ(report["errors"], 0);
+  EXPECT_GE(report["requests"].get<int>(), 1);
+  EXPECT_GT(report["requests_per_second"].get<double>(), 0);
+  EXPECT_GE(report["latency_ms"]["p99"].get<double>(), report["latency_ms"]["p50"].get<double>());
+}
+
 TEST_F(ServerTest, MalformedRequestsGetTheirDocumentedStatusAndServingContinues) {
   const std::string name = "0005.jpg";
   const std::string boundary = "obscura-test-boundary";
