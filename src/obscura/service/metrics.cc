@@ -50,8 +50,8 @@ std::string ServiceMetrics::prometheus_text() const {
                  "obscura_localizations_total{{result=\"localized\"}} {}\n"
                  "obscura_localizations_total{{result=\"not_localized\"}} {}\n",
                  localized_, not_localized_);
-  fmt::format_to(out, "# HELP obscura_localize_duration_seconds Time to answer POST /v1/localize (decoded query to "
-                      "pose).\n# TYPE obscura_localize_duration_seconds histogram\n");
+  fmt::format_to(out, "# HELP obscura_localize_duration_seconds Time in POST /v1/localize from the received body to "
+                      "the pose (no network time).\n# TYPE obscura_localize_duration_seconds histogram\n");
   long cumulative = 0;
   for (size_t i = 0; i < kLatencyBuckets.size(); ++i) {
     cumulative += bucket_counts_[i];

@@ -9,7 +9,7 @@
 
 namespace obscura::testing {
 
-// fountain-P11 at a quarter of its size (768x512), so maps build and queries localize in
+// fountain-P11 at a quarter of its size (384x256), so maps build and queries localize in
 // well under a second each: references 0002-0004 and 0006-0007; 0001, 0005 and 0008 are
 // left out as queries.
 struct SmallFountain {
