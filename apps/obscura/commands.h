@@ -25,5 +25,7 @@ void add_map_command(CLI::App& app, const GlobalOptions& global);
 void add_localize_command(CLI::App& app, const GlobalOptions& global);
 void add_eval_command(CLI::App& app, const GlobalOptions& global);
 void add_privacy_command(CLI::App& app, const GlobalOptions& global);
+void add_serve_command(CLI::App& app, const GlobalOptions& global);
+void add_client_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace obscura::cli

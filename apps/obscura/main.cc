@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   add_localize_command(app, global);
   add_eval_command(app, global);
   add_privacy_command(app, global);
+  add_serve_command(app, global);
+  add_client_command(app, global);
 
   try {
     app.parse(argc, argv);
