@@ -16,7 +16,7 @@ namespace obscura::cli {
 namespace {
 
 struct EvalArgs {
-  std::string images, model, protocol = "leave-one-out", obfuscation, query_obfuscation, features = "sift";
+  std::string images, model, map_model, protocol = "leave-one-out", obfuscation, query_obfuscation, features = "sift";
   std::string retrieval = "vlad", retrieval_source = "original", retrieval_features = "rootsift";
   std::string thresholds = "0.05,1;0.25,2;1,5", out, shard = "0/1";
   std::vector<std::string> settings, query_settings, feature_settings, retrieval_settings;
@@ -44,7 +44,41 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
   };
   row += fmt::format(" {:>10} {:>10} {:>8.0f}", error(summary.median_position_error_m, "m"),
                      error(summary.median_orientation_error_deg, "°"), summary.mean_time_ms);
-  std::printf("%s\n%s\n(%s/metrics.json, %s/report.html)\n", header.c_str(), row.c_str(), out.c_str(), out.c_str());
+  std::printf("%s\n%s\n", header.c_str(), row.c_str());
+  const nlohmann::json metrics = metrics_json(output);
+  if (metrics.contains("refinement")) {
+    const nlohmann::json& refinement = metrics["refinement"];
+    for (const char* side : {"without", "with"}) {
+      const nlohmann::json& accuracy = refinement[side];
+      std::string line = fmt::format("  {:<7} refinement ({}) {:>4}/{:<4}", side, refinement.value("method", "?"),
+                                     accuracy["localized"].get<int>(), accuracy["queries"].get<int>());
+      for (const auto& [key, recall] : accuracy["recall"].items()) line += fmt::format(" {:>13.3f}", recall.get<double>());
+      auto value = [](const nlohmann::json& v, const char* unit) {
+        return v.is_number() ? fmt::format("{:.4f}{}", v.get<double>(), unit) : std::string("inf");
+      };
+      line += fmt::format(" {:>10} {:>10}", value(accuracy["median_position_error_m"], "m"),
+                          value(accuracy["median_orientation_error_deg"], "°"));
+      std::printf("%s\n", line.c_str());
+    }
+  }
+  if (metrics.contains("bandwidth")) {
+    std::string line = "bytes/query:";
+    for (const auto& [encoding, bytes] : metrics["bandwidth"]["mean_query_bytes"].items()) {
+      if (bytes.is_number()) line += fmt::format(" {} {:.0f},", encoding, bytes.get<double>());
+    }
+    const nlohmann::json& map = metrics["bandwidth"]["map_bytes_per_reference"];
+    if (map.is_object()) {
+      line += " map/reference:";
+      for (const auto& [key, bytes] : map.items()) line += fmt::format(" {} {:.0f},", key, bytes.get<double>());
+    }
+    line += " 1000 features:";
+    for (const auto& [name, cost] : metrics["bandwidth"]["features_1000"].items()) {
+      line += fmt::format(" {} {},", name, cost["bytes"].get<int>());
+    }
+    line.pop_back();
+    std::printf("%s\n", line.c_str());
+  }
+  std::printf("(%s/metrics.json, %s/report.html)\n", out.c_str(), out.c_str());
 }
 
 }  // namespace
@@ -59,6 +93,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
   eval->require_subcommand(0, 1);
   eval->add_option("--images", args->images, "Folder of the scene's original photos (required)");
   eval->add_option("--model", args->model, "COLMAP model with ground-truth poses (required)");
+  eval->add_option("--map-model", args->map_model,
+                   "Reference poses and intrinsics for the map from this model instead of --model (an SfM model "
+                   "aligned with `map align --out`); queries are still scored against --model");
   eval->add_option("--protocol", args->protocol,
                    "leave-one-out (each image against all others) or list:QUERIES.txt (listed images are queries, "
                    "the rest the map)")
@@ -108,6 +145,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
     EvaluationOptions options;
     options.images_dir = args->images;
     options.model_dir = args->model;
+    options.map_model_dir = args->map_model;
     options.protocol = args->protocol;
     options.map_obfuscation = scheme_from_options(args->obfuscation, args->settings, "--set");
     if (!args->query_obfuscation.empty() || !args->query_settings.empty()) {

@@ -1,4 +1,5 @@
-// obscura map build | info | merge: the server-side map of posed obfuscated references.
+// obscura map build | info | merge: the server-side map of posed obfuscated references
+// (map sfm | align live in cmd_map_sfm.cc).
 
 #include <cstdio>
 
@@ -137,6 +138,8 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
     const MapBuildSummary summary = merge_map_shards(shards, *merge_out);
     std::printf("map %s: %d references from %zu shards\n", merge_out->c_str(), summary.references, shards.size());
   });
+
+  add_map_sfm_commands(map, global);
 }
 
 }  // namespace obscura::cli

@@ -22,6 +22,8 @@ struct ExitWith {
 void add_obfuscate_command(CLI::App& app, const GlobalOptions& global);
 void add_match_command(CLI::App& app, const GlobalOptions& global);
 void add_map_command(CLI::App& app, const GlobalOptions& global);
+// `map sfm` and `map align`, under the `map` command.
+void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global);
 void add_localize_command(CLI::App& app, const GlobalOptions& global);
 void add_eval_command(CLI::App& app, const GlobalOptions& global);
 

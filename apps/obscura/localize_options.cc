@@ -20,11 +20,18 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
       ->capture_default_str();
   command->add_option("--min-inliers", o.min_inliers, "Fewer inliers: not localized")->capture_default_str();
   command->add_option("--ransac-seed", o.seed, "Seed of the RANSAC sampler")->capture_default_str();
+  command->add_option("--refine", args->refine,
+                      "Pose refinement after estimation: none, segments (on segment-centroid matches; segment and "
+                      "labels schemes) or segments+features (centroid matches added to the feature inliers)")
+      ->capture_default_str();
+  command->add_option("--refine-max-error", o.refine_max_error_px, "Refinement inlier threshold (Sampson, px)")
+      ->capture_default_str();
 }
 
 LocalizeOptions localize_options_from(const LocalizeArgs& args) {
   LocalizeOptions options = args.options;
   options.solver = parse_pose_solver(args.solver);
+  options.refine = parse_pose_refinement(args.refine);
   options.check();
   return options;
 }

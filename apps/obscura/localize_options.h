@@ -7,9 +7,10 @@
 namespace obscura::cli {
 
 // The pose-estimation options shared by `localize`, `eval` and `serve`
-// (--solver, --top-k, thresholds, --ransac-seed).
+// (--solver, --top-k, thresholds, --ransac-seed, --refine).
 struct LocalizeArgs {
   std::string solver = "e5p1";
+  std::string refine = "none";
   LocalizeOptions options;
 };
 void add_localize_options(CLI::App* command, LocalizeArgs* args);

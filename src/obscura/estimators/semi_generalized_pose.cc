@@ -217,6 +217,40 @@ class SemiGeneralizedProblem {
   int num_eligible_matches_ = 0;
 };
 
+// Undistorts and flattens the matches; views keep their order, matches are sorted by
+// score. `original` receives the (view, match) of each flattened match.
+void flatten_views(const Camera& query_camera, const std::vector<ReferenceView>& views, std::vector<ViewData>* data_out,
+                   std::vector<Eigen::Vector3d>* query_out, std::vector<Eigen::Vector3d>* reference_out,
+                   std::vector<std::pair<int, int>>* original_out) {
+  std::vector<ViewData>& data = *data_out;
+  std::vector<Eigen::Vector3d>& query = *query_out;
+  std::vector<Eigen::Vector3d>& reference = *reference_out;
+  std::vector<std::pair<int, int>>& original = *original_out;
+  data.resize(views.size());
+  const double wqx = 1 / (query_camera.focal_x() * query_camera.focal_x());
+  const double wqy = 1 / (query_camera.focal_y() * query_camera.focal_y());
+  for (size_t v = 0; v < views.size(); ++v) {
+    const ReferenceView& view = views[v];
+    ViewData& d = data[v];
+    d.ref_from_world = PoseMatrix(view.cam_from_world);
+    d.begin = static_cast<int>(query.size());
+    d.w_query_x = wqx;
+    d.w_query_y = wqy;
+    d.w_ref_x = 1 / (view.camera.focal_x() * view.camera.focal_x());
+    d.w_ref_y = 1 / (view.camera.focal_y() * view.camera.focal_y());
+    for (const int i : order_by_score(static_cast<int>(view.query_points.size()), view.scores)) {
+      const auto q = query_camera.pixel_to_normalized(view.query_points[i]);
+      const auto r = view.camera.pixel_to_normalized(view.reference_points[i]);
+      if (!q || !r) continue;
+      query.push_back(q->homogeneous());
+      reference.push_back(r->homogeneous());
+      original.emplace_back(static_cast<int>(v), i);
+    }
+    d.size = static_cast<int>(query.size()) - d.begin;
+  }
+
+}
+
 PoseEstimate failure(std::string reason) {
   PoseEstimate estimate;
   estimate.failure_reason = std::move(reason);
@@ -257,31 +291,10 @@ PoseEstimate estimate_semi_generalized_pose(const Camera& query_camera, const st
     }
   }
 
-  // Undistort and flatten; views keep their order, matches are sorted by score.
-  std::vector<ViewData> data(views.size());
+  std::vector<ViewData> data;
   std::vector<Eigen::Vector3d> query, reference;
-  std::vector<std::pair<int, int>> original;  // (view, match) of each flattened match
-  const double wqx = 1 / (query_camera.focal_x() * query_camera.focal_x());
-  const double wqy = 1 / (query_camera.focal_y() * query_camera.focal_y());
-  for (size_t v = 0; v < views.size(); ++v) {
-    const ReferenceView& view = views[v];
-    ViewData& d = data[v];
-    d.ref_from_world = PoseMatrix(view.cam_from_world);
-    d.begin = static_cast<int>(query.size());
-    d.w_query_x = wqx;
-    d.w_query_y = wqy;
-    d.w_ref_x = 1 / (view.camera.focal_x() * view.camera.focal_x());
-    d.w_ref_y = 1 / (view.camera.focal_y() * view.camera.focal_y());
-    for (const int i : order_by_score(static_cast<int>(view.query_points.size()), view.scores)) {
-      const auto q = query_camera.pixel_to_normalized(view.query_points[i]);
-      const auto r = view.camera.pixel_to_normalized(view.reference_points[i]);
-      if (!q || !r) continue;
-      query.push_back(q->homogeneous());
-      reference.push_back(r->homogeneous());
-      original.emplace_back(static_cast<int>(v), i);
-    }
-    d.size = static_cast<int>(query.size()) - d.begin;
-  }
+  std::vector<std::pair<int, int>> original;
+  flatten_views(query_camera, views, &data, &query, &reference, &original);
 
   int max_matches = 0, views_with_matches = 0;
   for (const ViewData& d : data) {
@@ -333,6 +346,37 @@ PoseEstimate estimate_semi_generalized_pose(const Camera& query_camera, const st
     return estimate;
   }
   estimate.success = true;
+  return estimate;
+}
+
+PoseEstimate refine_semi_generalized_pose(const Camera& query_camera, const std::vector<ReferenceView>& views,
+                                          const Rigid3d& initial, double max_error_px, int max_iterations) {
+  query_camera.validate();
+  if (!(max_error_px > 0)) fail("semi-generalized pose refinement: max_error must be positive, got {}", max_error_px);
+  if (max_iterations < 1) fail("semi-generalized pose refinement: max_iterations must be at least 1");
+  for (size_t v = 0; v < views.size(); ++v) {
+    views[v].camera.validate();
+    if (views[v].query_points.size() != views[v].reference_points.size()) {
+      fail("semi-generalized pose refinement: view {} has {} query_points but {} reference_points", v,
+           views[v].query_points.size(), views[v].reference_points.size());
+    }
+  }
+  std::vector<ViewData> data;
+  std::vector<Eigen::Vector3d> query, reference;
+  std::vector<std::pair<int, int>> original;
+  flatten_views(query_camera, views, &data, &query, &reference, &original);
+  const SemiGeneralizedProblem problem(std::move(data), std::move(query), std::move(reference), max_error_px, false);
+  const PoseMatrix refined = problem.refine(PoseMatrix(initial), max_iterations);
+  PoseEstimate estimate;
+  estimate.success = true;
+  estimate.cam_from_world = refined.to_rigid();
+  estimate.inliers.resize(views.size());
+  for (size_t v = 0; v < views.size(); ++v) estimate.inliers[v].assign(views[v].query_points.size(), 0);
+  const std::vector<char> mask = problem.inlier_mask(refined);
+  for (size_t i = 0; i < mask.size(); ++i) {
+    estimate.inliers[original[i].first][original[i].second] = mask[i];
+    estimate.num_inliers += mask[i];
+  }
   return estimate;
 }
 

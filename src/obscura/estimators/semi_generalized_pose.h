@@ -48,4 +48,12 @@ struct SemiGeneralizedPoseOptions {
 PoseEstimate estimate_semi_generalized_pose(const Camera& query_camera, const std::vector<ReferenceView>& views,
                                             const SemiGeneralizedPoseOptions& options);
 
+// Levenberg-Marquardt refinement of `initial` (Cauchy loss, scale = max_error_px) over the
+// matches of `views` whose Sampson error at `initial` is below max_error_px, as the final
+// step of E5+1 does; for refining a pose with other correspondences than those it was
+// estimated from (segment centroids). Fewer than 6 such matches leave the pose as it is.
+// The result's inliers are those below max_error_px at the refined pose.
+PoseEstimate refine_semi_generalized_pose(const Camera& query_camera, const std::vector<ReferenceView>& views,
+                                          const Rigid3d& initial, double max_error_px, int max_iterations = 50);
+
 }  // namespace obscura

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "obscura/eval/bandwidth.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/localization/map_database.h"
@@ -69,6 +70,40 @@ std::string draw_matches(const cv::Mat& query, const cv::Mat& reference, const R
   return std::string(jpeg.begin(), jpeg.end());
 }
 
+// A map built from another model (ground truth instead of SfM, say) with the same images
+// must not be reused: its reference poses must be those of `model`.
+bool map_poses_match(MapDatabase& map, const ColmapModel& model) {
+  for (const MapReference& reference : map.read_references(/*with_images=*/false)) {
+    const ColmapImage* image = model.find_image(reference.name);
+    if (!image) return false;
+    const Rigid3d& a = image->cam_from_world;
+    const Rigid3d& b = reference.cam_from_world;
+    if (!a.rotation.isApprox(b.rotation, 1e-12) || !(a.translation - b.translation).isZero(1e-9)) return false;
+  }
+  return true;
+}
+
+ReportTable refinement_table(const nlohmann::json& refinement) {
+  ReportTable table;
+  table.title = fmt::format("Pose refinement ({}): with and without, over the same queries ({} refined)",
+                            refinement.value("method", "?"), refinement.value("applied", 0));
+  table.header = {"", "localized", "median position (m)", "median orientation (deg)"};
+  for (const auto& [key, recall] : refinement["with"]["recall"].items()) table.header.push_back("recall " + key);
+  auto number = [](const nlohmann::json& value, const char* format) {
+    return value.is_number() ? fmt::format(fmt::runtime(format), value.get<double>()) : std::string("inf");
+  };
+  for (const char* side : {"without", "with"}) {
+    const nlohmann::json& accuracy = refinement[side];
+    std::vector<std::string> row = {std::string(side) + " refinement",
+                                    fmt::format("{}/{}", accuracy["localized"].get<int>(), accuracy["queries"].get<int>()),
+                                    number(accuracy["median_position_error_m"], "{:.4f}"),
+                                    number(accuracy["median_orientation_error_deg"], "{:.3f}")};
+    for (const auto& [key, recall] : accuracy["recall"].items()) row.push_back(number(recall, "{:.3f}"));
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
 }  // namespace
 
 void EvaluationOptions::check() const {
@@ -93,6 +128,7 @@ nlohmann::json EvaluationOptions::to_json() const {
                          {"thresholds", thresholds},
                          {"seed", seed}};
   if (!shard.whole()) json["shard"] = shard.to_string();
+  if (!map_model_dir.empty()) json["map_model"] = map_model_dir.string();
   return json;
 }
 
@@ -103,6 +139,10 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
   std::vector<std::string> names;
   for (const auto& [id, image] : model.images) names.push_back(image.name);
   std::sort(names.begin(), names.end());
+  const fs::path map_model_dir = options.map_model_dir.empty() ? options.model_dir : options.map_model_dir;
+  const ColmapModel map_model = options.map_model_dir.empty() ? model : read_colmap_model(map_model_dir);
+  std::set<std::string> map_names;
+  for (const auto& [id, image] : map_model.images) map_names.insert(image.name);
 
   const bool leave_one_out = options.protocol == "leave-one-out";
   std::vector<std::string> queries;
@@ -126,7 +166,7 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
   const fs::path map_path = out_dir / "map.obscura";
   MapBuildOptions build;
   build.images_dir = options.images_dir;
-  build.model_dir = options.model_dir;
+  build.model_dir = map_model_dir;
   build.obfuscation = options.map_obfuscation;
   build.features = options.features;
   build.retrieval = options.retrieval;
@@ -134,6 +174,12 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
   build.jobs = options.jobs;
   build.models_dir = options.models_dir;
   if (!leave_one_out) build.exclude = queries;
+  int64_t expected_references = static_cast<int64_t>(map_names.size());
+  for (const std::string& excluded : build.exclude) expected_references -= map_names.count(excluded);
+  if (expected_references < 2) {
+    fail("{}: the map would hold {} reference images; localization needs at least 2", map_model_dir.string(),
+         expected_references);
+  }
   if (fs::exists(map_path)) {
     // Reuse a map from an earlier run only when it was built with the same settings.
     MapDatabase existing = MapDatabase::open(map_path);
@@ -141,8 +187,8 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     const bool same = metadata.obfuscation == resolve_scheme(options.map_obfuscation).to_json() &&
                       metadata.features == options.features.to_json() &&
                       metadata.retrieval == options.retrieval.to_json() && metadata.seed == options.seed &&
-                      existing.count_references() ==
-                          static_cast<int64_t>(names.size() - (leave_one_out ? 0 : queries.size()));
+                      existing.count_references() == expected_references &&
+                      map_poses_match(existing, map_model);
     if (!same) fs::remove(map_path);
   }
   if (!fs::exists(map_path)) build_map(build, map_path, progress.map);
@@ -181,11 +227,27 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     evaluated.details.erase("pose");
     evaluated.details.erase("localized");
     evaluated.details.erase("reason");
+    evaluated.details["query_bytes"] = query_encoding_bytes(result.obfuscated_query);
+    if (result.unrefined_cam_from_world) {
+      const QueryOutcome before =
+          make_outcome(image.name, &*result.unrefined_cam_from_world, image.cam_from_world, result.timings.total_ms);
+      evaluated.details["unrefined_error"] = {{"position_error_m", before.position_error_m},
+                                              {"orientation_error_deg", before.orientation_error_deg}};
+    }
     std::lock_guard lock(progress_mutex);
     ++done;
     if (progress.queries) progress.queries(done, selected.size());
   });
 
+  {
+    MapDatabase map = MapDatabase::open(map_path);
+    const MapDatabase::Sizes sizes = map.sizes();
+    const double per = 1.0 / static_cast<double>(std::max<int64_t>(1, map.count_references()));
+    output.map_bytes_per_reference = {{"images", sizes.images * per},
+                                      {"features", sizes.features * per},
+                                      {"labels", sizes.labels * per},
+                                      {"retrieval", sizes.blobs * per}};
+  }
   std::vector<ReportFigure> figures;
   if (options.report_examples > 0) {
     MapDatabase map = MapDatabase::open(map_path);
@@ -221,6 +283,11 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
     input.reasons.push_back(query.reason);
   }
   input.figures = figures;
+  const nlohmann::json metrics = metrics_json(output);
+  if (metrics.contains("refinement")) input.tables.push_back(refinement_table(metrics["refinement"]));
+  if (metrics.contains("bandwidth")) {
+    if (auto table = bandwidth_table(metrics["bandwidth"])) input.tables.push_back(std::move(*table));
+  }
   write_file_atomic(out_dir / "report.html", render_report_html(input));
 }
 

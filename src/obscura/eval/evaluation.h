@@ -17,6 +17,10 @@ namespace obscura {
 struct EvaluationOptions {
   std::filesystem::path images_dir;
   std::filesystem::path model_dir;  // ground-truth poses and intrinsics
+  // The map's reference poses and intrinsics from another model than the ground truth
+  // (an SfM reconstruction of the obfuscated images aligned with `obscura map align`);
+  // empty: the ground truth. Queries are still scored against `model_dir`.
+  std::filesystem::path map_model_dir;
   // "leave-one-out": every image is a query against a map of all the others;
   // "list:FILE": the images named in FILE (one per line) are queries, the map holds the rest.
   std::string protocol = "leave-one-out";
@@ -42,7 +46,9 @@ struct EvaluationProgress {
 };
 
 // Builds (or resumes) the map in `out_dir`/map.obscura, localizes the queries, and writes
-// results.txt, metrics.json, details.json and report.html into `out_dir`.
+// results.txt, metrics.json, details.json and report.html into `out_dir`. Each query's
+// details record what its obfuscated image costs to send ("query_bytes") and, with a
+// pose refinement, its errors before the refinement ("unrefined_error").
 EvaluationOutput run_evaluation(const EvaluationOptions& options, const std::filesystem::path& out_dir,
                                 const EvaluationProgress& progress = {});
 

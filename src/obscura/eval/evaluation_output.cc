@@ -1,9 +1,11 @@
 #include "obscura/eval/evaluation_output.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <set>
 
+#include "obscura/eval/bandwidth.h"
 #include "obscura/io/pose_file.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
@@ -24,17 +26,61 @@ AccuracySummary EvaluationOutput::summary() const {
   return summarize(outcomes, thresholds());
 }
 
-nlohmann::json metrics_json(const EvaluationOutput& output) {
-  const AccuracySummary summary = output.summary();
-  nlohmann::json per_query = nlohmann::json::array();
-  for (const EvaluatedQuery& query : output.queries) per_query.push_back(outcome_to_json(query.outcome));
+namespace {
+
+nlohmann::json accuracy_json(const AccuracySummary& summary) {
   return {{"queries", summary.queries},
           {"localized", summary.localized},
           {"median_position_error_m", finite_or_null(summary.median_position_error_m)},
           {"median_orientation_error_deg", finite_or_null(summary.median_orientation_error_deg)},
-          {"recall", recall_to_json(summary)},
-          {"per_query", per_query},
-          {"config", output.config}};
+          {"recall", recall_to_json(summary)}};
+}
+
+double error_or_infinity(const nlohmann::json& value) {
+  return value.is_number() ? value.get<double>() : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+nlohmann::json refinement_summary(const EvaluationOutput& output) {
+  std::vector<QueryOutcome> with, without;
+  std::string method;
+  int applied = 0;
+  for (const EvaluatedQuery& query : output.queries) {
+    if (!query.details.is_object() || !query.details.contains("unrefined_error")) continue;
+    with.push_back(query.outcome);
+    QueryOutcome before = query.outcome;
+    const nlohmann::json& error = query.details["unrefined_error"];
+    before.position_error_m = error_or_infinity(error.value("position_error_m", nlohmann::json()));
+    before.orientation_error_deg = error_or_infinity(error.value("orientation_error_deg", nlohmann::json()));
+    without.push_back(before);
+    const nlohmann::json refinement = query.details.value("refinement", nlohmann::json::object());
+    method = refinement.value("method", method);
+    applied += refinement.value("applied", false);
+  }
+  if (with.empty()) return nullptr;
+  const std::vector<RecallThreshold> thresholds = output.thresholds();
+  return {{"method", method},
+          {"applied", applied},
+          {"with", accuracy_json(summarize(with, thresholds))},
+          {"without", accuracy_json(summarize(without, thresholds))}};
+}
+
+nlohmann::json metrics_json(const EvaluationOutput& output) {
+  nlohmann::json metrics = accuracy_json(output.summary());
+  nlohmann::json per_query = nlohmann::json::array();
+  std::vector<nlohmann::json> details;
+  for (const EvaluatedQuery& query : output.queries) {
+    per_query.push_back(outcome_to_json(query.outcome));
+    details.push_back(query.details);
+  }
+  metrics["per_query"] = per_query;
+  metrics["config"] = output.config;
+  const nlohmann::json bandwidth = bandwidth_summary(details, output.map_bytes_per_reference);
+  if (!bandwidth.is_null()) metrics["bandwidth"] = bandwidth;
+  const nlohmann::json refinement = refinement_summary(output);
+  if (!refinement.is_null()) metrics["refinement"] = refinement;
+  return metrics;
 }
 
 void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
@@ -69,6 +115,9 @@ EvaluationOutput read_evaluation(const fs::path& dir) {
   EvaluationOutput output;
   try {
     output.config = metrics.at("config");
+    if (metrics.contains("bandwidth")) {
+      output.map_bytes_per_reference = metrics["bandwidth"].value("map_bytes_per_reference", nlohmann::json());
+    }
     for (const nlohmann::json& entry : metrics.at("per_query")) {
       EvaluatedQuery query;
       query.outcome.name = entry.at("name").get<std::string>();
@@ -107,6 +156,7 @@ EvaluationOutput merge_evaluations(const std::vector<EvaluationOutput>& shards) 
   };
   EvaluationOutput merged;
   merged.config = without_shard(shards.front().config);
+  merged.map_bytes_per_reference = shards.front().map_bytes_per_reference;
   std::set<std::string> seen;
   for (size_t i = 0; i < shards.size(); ++i) {
     if (without_shard(shards[i].config) != merged.config) {

@@ -22,14 +22,23 @@ struct EvaluatedQuery {
 struct EvaluationOutput {
   nlohmann::json config;  // must hold "thresholds" ("0.05,1;0.25,2;1,5")
   std::vector<EvaluatedQuery> queries;
+  // {"images", "features", "labels", "retrieval"}: mean bytes per map reference (null if unknown).
+  nlohmann::json map_bytes_per_reference;
 
   std::vector<RecallThreshold> thresholds() const;
   AccuracySummary summary() const;
 };
 
-// metrics.json with exactly the keys queries, localized, median_position_error_m,
-// median_orientation_error_deg, recall, per_query, config (infinite medians are null).
+// metrics.json with the keys queries, localized, median_position_error_m,
+// median_orientation_error_deg, recall, per_query, config (infinite medians are null),
+// plus "bandwidth" (bandwidth_summary) when the queries have sizes and "refinement"
+// (refinement_summary) when they were refined.
 nlohmann::json metrics_json(const EvaluationOutput& output);
+
+// Accuracy with and without the pose refinement, over the queries whose details hold
+// "unrefined_error": {"method", "with": {...}, "without": {...}, "applied"} with each side
+// as in metrics.json (queries, localized, medians, recall). Null when there are none.
+nlohmann::json refinement_summary(const EvaluationOutput& output);
 
 // Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json and
 // DIR/details.json (per query: reason, retrieval, inliers, timings), each atomically.

@@ -10,6 +10,7 @@
 #include "obscura/features/feature_cache.h"
 #include "obscura/features/matcher.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/io/label_map_codec.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/map_config.h"
 #include "obscura/localization/query_tracks.h"
@@ -45,7 +46,15 @@ struct LoadedReference {
   Camera camera;
   Rigid3d cam_from_world;
   Features features;
+  std::string labels;  // compressed label map (segment schemes), decoded when refining
 };
+
+std::vector<Eigen::Vector2d> keypoint_positions(const Features& features) {
+  std::vector<Eigen::Vector2d> positions;
+  positions.reserve(features.keypoints.size());
+  for (const Keypoint& keypoint : features.keypoints) positions.emplace_back(keypoint.x, keypoint.y);
+  return positions;
+}
 
 // A retrieved reference and its matches with the query.
 struct Candidate {
@@ -70,6 +79,22 @@ PoseSolver parse_pose_solver(const std::string& name) {
 
 std::string pose_solver_name(PoseSolver solver) { return solver == PoseSolver::kE5p1 ? "e5p1" : "lt"; }
 
+PoseRefinement parse_pose_refinement(const std::string& name) {
+  if (name == "none") return PoseRefinement::kNone;
+  if (name == "segments") return PoseRefinement::kSegments;
+  if (name == "segments+features") return PoseRefinement::kSegmentsAndFeatures;
+  fail("--refine: expected none, segments or segments+features, got '{}'", name);
+}
+
+std::string pose_refinement_name(PoseRefinement refinement) {
+  switch (refinement) {
+    case PoseRefinement::kSegments: return "segments";
+    case PoseRefinement::kSegmentsAndFeatures: return "segments+features";
+    case PoseRefinement::kNone: break;
+  }
+  return "none";
+}
+
 void LocalizeOptions::check() const {
   if (top_k < 1) fail("--top-k must be at least 1, got {}", top_k);
   if (matches_per_pair < 0) fail("matches_per_pair must be >= 0 (0: all)");
@@ -81,6 +106,8 @@ void LocalizeOptions::check() const {
   if (!(min_triangulation_angle_deg >= 0)) fail("min_triangulation_angle must be >= 0");
   if (min_inliers < 3) fail("min_inliers must be at least 3");
   if (ransac_max_iterations < 1) fail("ransac_max_iterations must be at least 1");
+  if (!(refine_max_error_px > 0)) fail("--refine-max-error must be positive, got {}", refine_max_error_px);
+  segment_matching.check();
 }
 
 nlohmann::json LocalizeOptions::to_json() const {
@@ -95,7 +122,14 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"max_triangulation_error_px", max_triangulation_error_px},
           {"min_inliers", min_inliers},
           {"seed", seed},
-          {"ransac_max_iterations", ransac_max_iterations}};
+          {"ransac_max_iterations", ransac_max_iterations},
+          {"refine", pose_refinement_name(refine)},
+          {"refine_max_error_px", refine_max_error_px},
+          {"segment_matching",
+           {{"dilation_px", segment_matching.dilation_px},
+            {"min_segment_area_px", segment_matching.min_segment_area_px},
+            {"min_pair_matches", segment_matching.min_pair_matches},
+            {"min_pair_iou", segment_matching.min_pair_iou}}}};
 }
 
 nlohmann::json StageTimings::to_json() const {
@@ -121,6 +155,7 @@ nlohmann::json LocalizationResult::to_json() const {
     json["reason"] = reason;
   }
   if (num_points3D > 0) json["points3D"] = num_points3D;
+  if (!refinement.is_null()) json["refinement"] = refinement;
   return json;
 }
 
@@ -151,6 +186,9 @@ struct Localizer::Impl {
                      const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                    const LocalizeOptions& options, LocalizationResult* result) const;
+  void refine_with_segments(const QueryInput& query, const cv::Mat& query_labels,
+                            const std::vector<Candidate>& candidates, const Features& features,
+                            const LocalizeOptions& options, LocalizationResult* result) const;
 };
 
 Localizer::Localizer(const fs::path& map_path, const LocalizerSetup& setup) : impl_(std::make_unique<Impl>()) {
@@ -177,6 +215,7 @@ Localizer::Localizer(const fs::path& map_path, const LocalizerSetup& setup) : im
     reference.cam_from_world = stored.cam_from_world;
     reference.features =
         deserialize_features(stored.features, map_path.string() + ": reference " + stored.name, signature);
+    reference.labels = std::move(stored.labels);
     impl.index_of[reference.name] = static_cast<int>(impl.references.size());
     impl.references.push_back(std::move(reference));
   }
@@ -341,6 +380,67 @@ void Localizer::Impl::estimate_lt(const QueryInput& query, const std::vector<Can
   result->cam_from_world = estimate.cam_from_world;
 }
 
+void Localizer::Impl::refine_with_segments(const QueryInput& query, const cv::Mat& query_labels,
+                                            const std::vector<Candidate>& candidates, const Features& features,
+                                            const LocalizeOptions& options, LocalizationResult* result) const {
+  nlohmann::json& info = result->refinement;
+  info = {{"method", pose_refinement_name(options.refine)}, {"centroid_matches", 0}, {"centroid_inliers", 0},
+          {"applied", false}};
+  result->unrefined_cam_from_world = result->cam_from_world;
+  if (query_labels.empty()) {
+    info["skipped"] = "the query has no segment labels (a scheme without segments, or an already obfuscated query)";
+    return;
+  }
+  const ImageSegments query_segments = describe_segments(query_labels);
+  const std::vector<Eigen::Vector2d> query_keypoints = keypoint_positions(features);
+  const bool with_features = options.refine == PoseRefinement::kSegmentsAndFeatures;
+  std::vector<ReferenceView> views;
+  std::vector<int> first_centroid;  // per view: index of its first centroid match
+  int centroid_matches = 0;
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    const LoadedReference& reference = references[candidates[c].reference];
+    ReferenceView view;
+    view.cam_from_world = reference.cam_from_world;
+    view.camera = reference.camera;
+    if (with_features) {
+      for (const auto& [q, r] : result->references[c].inlier_matches) {
+        view.query_points.push_back(q);
+        view.reference_points.push_back(r);
+      }
+    }
+    first_centroid.push_back(static_cast<int>(view.query_points.size()));
+    if (!reference.labels.empty()) {
+      const ImageSegments reference_segments =
+          describe_segments(decode_label_map(reference.labels, "map reference " + reference.name));
+      std::vector<std::pair<int, int>> matches;
+      for (const Match& match : candidates[c].matches) matches.emplace_back(match.query, match.reference);
+      for (const CentroidMatch& match :
+           match_segment_centroids(query_segments, query_keypoints, reference_segments,
+                                   keypoint_positions(reference.features), matches, options.segment_matching)) {
+        view.query_points.push_back(match.query_centroid);
+        view.reference_points.push_back(match.reference_centroid);
+        ++centroid_matches;
+      }
+    }
+    views.push_back(std::move(view));
+  }
+  info["centroid_matches"] = centroid_matches;
+  if (centroid_matches == 0) {
+    info["skipped"] = "no segment pairs (the map stores no label maps, or no segments share matches)";
+    return;
+  }
+  const PoseEstimate refined =
+      refine_semi_generalized_pose(query.camera, views, result->cam_from_world, options.refine_max_error_px);
+  int centroid_inliers = 0;
+  for (size_t v = 0; v < views.size(); ++v) {
+    for (size_t m = first_centroid[v]; m < refined.inliers[v].size(); ++m) centroid_inliers += refined.inliers[v][m];
+  }
+  info["centroid_inliers"] = centroid_inliers;
+  // The refinement leaves the pose as it is with fewer than six matches to work with.
+  info["applied"] = refined.num_inliers >= 6;
+  result->cam_from_world = refined.cam_from_world;
+}
+
 LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOptions& options) const {
   options.check();
   query.camera.validate();
@@ -353,10 +453,12 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
          query.camera.width, query.camera.height);
   }
 
+  cv::Mat query_labels;
   if (query.already_obfuscated) {
     result.obfuscated_query = query.image;
   } else {
     const ObfuscatedImage obfuscated = impl.query_obfuscator->apply(query.image, {impl.models_dir, query.seed, query.name});
+    query_labels = obfuscated.labels;
     // A client sends the image encoded; lossy encodings change what the server sees.
     const ImageFormat format = obfuscated.two_valued ? ImageFormat::bilevel_png
                                : obfuscated.labels.empty() ? ImageFormat::jpg
@@ -399,6 +501,9 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     impl.estimate_e5p1(query, usable, features, options, &result);
   } else {
     impl.estimate_lt(query, usable, features, options, &result);
+  }
+  if (result.localized && options.refine != PoseRefinement::kNone) {
+    impl.refine_with_segments(query, query_labels, usable, features, options, &result);
   }
   result.timings.pose_ms = clock.lap_ms();
   result.timings.total_ms = clock.total_ms();

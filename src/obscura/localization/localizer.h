@@ -13,6 +13,7 @@
 #include "obscura/geometry/camera.h"
 #include "obscura/geometry/rigid3d.h"
 #include "obscura/localization/map_database.h"
+#include "obscura/localization/segment_matching.h"
 #include "obscura/obfuscation/scheme.h"
 
 namespace obscura {
@@ -23,6 +24,18 @@ enum class PoseSolver {
 };
 PoseSolver parse_pose_solver(const std::string& name);  // "e5p1" | "lt"
 std::string pose_solver_name(PoseSolver solver);
+
+// What refines the pose after it was estimated from the local feature matches.
+enum class PoseRefinement {
+  kNone,
+  // Segment schemes: one match between the centroids of each pair of corresponding query
+  // and reference segments (see segment_matching.h); the pose is refined on those alone.
+  kSegments,
+  // The centroid matches added to the feature inliers in a final local optimisation.
+  kSegmentsAndFeatures,
+};
+PoseRefinement parse_pose_refinement(const std::string& name);  // "none" | "segments" | "segments+features"
+std::string pose_refinement_name(PoseRefinement refinement);
 
 struct LocalizeOptions {
   PoseSolver solver = PoseSolver::kE5p1;
@@ -40,6 +53,11 @@ struct LocalizeOptions {
   int min_inliers = 12;           // fewer: "not localized"
   uint64_t seed = 0;
   int ransac_max_iterations = 10000;
+  PoseRefinement refine = PoseRefinement::kNone;
+  // Refinement: Sampson threshold (px) for the centroid (and feature) matches it uses.
+  // Centroids move when a segment grows or shrinks, so it is looser than E5+1's.
+  double refine_max_error_px = 4.0;
+  SegmentMatchingOptions segment_matching;
 
   void check() const;
   nlohmann::json to_json() const;
@@ -69,8 +87,12 @@ struct LocalizationResult {
   std::vector<ReferenceOutcome> references;
   StageTimings timings;
   cv::Mat obfuscated_query;      // the image the query was matched as
+  // With a refinement: the pose before it (equal to cam_from_world when the refinement
+  // found too little to work with), and what it used.
+  std::optional<Rigid3d> unrefined_cam_from_world;
+  nlohmann::json refinement;     // {"method", "centroid_matches", "centroid_inliers", "applied"[, "skipped"]}
 
-  // {"localized", "reason", "pose": {"qvec", "tvec"}, "inliers", "references": [...], "timings_ms"}
+  // {"localized", "reason", "pose": {"qvec", "tvec"}, "inliers", "references": [...], "timings_ms"[, "refinement"]}
   nlohmann::json to_json() const;
 };
 
