@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/pose_file.h"
+#include "obscura/localization/map_database.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"
@@ -46,8 +48,17 @@ TEST_F(EvalCliTest, LeaveOneOutWritesResultsMetricsAndReport) {
   const nlohmann::json m = metrics(out);
   std::vector<std::string> keys;
   for (const auto& [key, value] : m.items()) keys.push_back(key);
-  EXPECT_EQ(keys, (std::vector<std::string>{"config", "localized", "median_orientation_error_deg",
+  // The keys of the first releases, plus "bandwidth".
+  EXPECT_EQ(keys, (std::vector<std::string>{"bandwidth", "config", "localized", "median_orientation_error_deg",
                                             "median_position_error_m", "per_query", "queries", "recall"}));
+  // Original photos: colour, so no bilevel encodings; JPEG q80 is far smaller than PNG.
+  const nlohmann::json& bandwidth = m["bandwidth"];
+  EXPECT_EQ(bandwidth["queries"], 4);
+  EXPECT_TRUE(bandwidth["mean_query_bytes"]["bilevel_png"].is_null());
+  EXPECT_LT(3 * bandwidth["mean_query_bytes"]["jpg_q80"].get<double>(), bandwidth["mean_query_bytes"]["png"].get<double>());
+  EXPECT_GT(bandwidth["map_bytes_per_reference"]["images"].get<double>(), 100000);
+  EXPECT_EQ(bandwidth["map_bytes_per_reference"]["labels"].get<double>(), 0);
+  EXPECT_EQ(bandwidth["features_1000"]["sift"]["bytes"], 260000);
   EXPECT_EQ(m["queries"], 4);
   // Four views spanning 3 m of the facade: every query localizes to a few centimetres.
   EXPECT_GE(m["recall"]["0.05m_1deg"].get<double>(), 0.75) << m.dump(2);
@@ -64,6 +75,70 @@ TEST_F(EvalCliTest, LeaveOneOutWritesResultsMetricsAndReport) {
                                 shell_quote((out / "report.png").string()));
   EXPECT_EQ(shot.exit_code, 0) << shot.output;
   EXPECT_GT(fs::file_size(out / "report.png"), 10000u);
+}
+
+// Segment borders with --refine segments: one run reports accuracy with and without the
+// refinement (same RANSAC, same queries), the bilevel sizes and the stored label maps.
+TEST_F(EvalCliTest, SegmentRefinementIsComparedAndBandwidthReported) {
+  const fs::path out = dir_ / "segment";
+  const auto run = run_command(cli_ + " eval" + scene_ + " --obfuscation segment --refine segments --jobs 2 --out " +
+                               shell_quote(out.string()));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("without refinement (segments)"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("bytes/query: bilevel_png"), std::string::npos) << run.output;
+  const nlohmann::json m = metrics(out);
+  const nlohmann::json& refinement = m["refinement"];
+  EXPECT_EQ(refinement["method"], "segments");
+  EXPECT_EQ(refinement["with"]["queries"], 4);
+  EXPECT_EQ(refinement["with"]["localized"], refinement["without"]["localized"]);
+  EXPECT_EQ(refinement["with"]["median_position_error_m"], m["median_position_error_m"]);
+  EXPECT_GE(refinement["applied"].get<int>(), 1) << refinement.dump(2);
+  const nlohmann::json& bytes = m["bandwidth"]["mean_query_bytes"];
+  // Borders are two-valued: a bit per pixel beats every 8-bit encoding.
+  ASSERT_TRUE(bytes["bilevel_png"].is_number()) << bytes.dump();
+  EXPECT_LT(bytes["bilevel_png"].get<double>(), bytes["png"].get<double>());
+  EXPECT_LT(bytes["pbm_zst"].get<double>(), bytes["jpg_q80"].get<double>());
+  EXPECT_GT(m["bandwidth"]["map_bytes_per_reference"]["labels"].get<double>(), 0);
+  const std::string report = read_file(out / "report.html");
+  EXPECT_NE(report.find("Pose refinement (segments)"), std::string::npos);
+  EXPECT_NE(report.find("Bandwidth"), std::string::npos);
+
+  // eval merge keeps both summaries.
+  const auto merged = run_command(cli_ + " eval merge --out " + shell_quote((dir_ / "merged").string()) + " " +
+                                  shell_quote(out.string()));
+  ASSERT_EQ(merged.exit_code, 0) << merged.output;
+  const nlohmann::json joined = metrics(dir_ / "merged");
+  EXPECT_EQ(joined["refinement"], refinement);
+  EXPECT_EQ(joined["bandwidth"], m["bandwidth"]);
+}
+
+// --map-model takes the map's poses from another model than the one queries are scored on.
+TEST_F(EvalCliTest, MapModelProvidesTheReferencePoses) {
+  ColmapModel moved = read_colmap_model(dir_ / "model");
+  for (auto& [id, image] : moved.images) {
+    if (image.name != "0005.jpg") continue;
+    image.cam_from_world = Rigid3d::from_center(image.cam_from_world.rotation_matrix(),
+                                                image.cam_from_world.center() + Eigen::Vector3d(0.4, 0, 0));
+  }
+  write_colmap_text(moved, dir_ / "map_model");
+  const fs::path out = dir_ / "map_model_eval";
+  const auto run = run_command(cli_ + " eval" + scene_ + " --obfuscation original --map-model " +
+                               shell_quote((dir_ / "map_model").string()) + " --out " + shell_quote(out.string()));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(metrics(out)["config"]["map_model"], (dir_ / "map_model").string());
+  MapDatabase map = MapDatabase::open(out / "map.obscura");
+  const auto reference = map.read_reference("0005.jpg", false);
+  ASSERT_TRUE(reference.has_value());
+  EXPECT_LT(center_distance(reference->cam_from_world, moved.find_image("0005.jpg")->cam_from_world), 1e-9);
+
+  // Run again with the ground truth as the map model: the moved map is not reused.
+  const auto again = run_command(cli_ + " eval" + scene_ + " --obfuscation original --out " + shell_quote(out.string()));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  MapDatabase rebuilt = MapDatabase::open(out / "map.obscura");
+  const ColmapModel truth = read_colmap_model(dir_ / "model");
+  EXPECT_LT(center_distance(rebuilt.read_reference("0005.jpg", false)->cam_from_world,
+                            truth.find_image("0005.jpg")->cam_from_world),
+            1e-9);
 }
 
 TEST_F(EvalCliTest, ShardsMergeToTheUnshardedResult) {

@@ -21,7 +21,7 @@ class LocalizerTest : public ::testing::Test {
     dir_ = testing::temp_dir("localizer");
     testing::write_model_subset(testing::fountain_dir() / "sparse",
                                 {"0002.jpg", "0003.jpg", "0004.jpg", "0005.jpg", "0006.jpg"}, dir_ / "model");
-    for (const std::string& method : {"original", "canny"}) {
+    for (const std::string& method : {"original", "canny", "segment"}) {
       MapBuildOptions options;
       options.images_dir = testing::fountain_dir() / "images";
       options.model_dir = dir_ / "model";
@@ -107,6 +107,56 @@ TEST_F(LocalizerTest, BadInputsAreErrors) {
   EXPECT_THROW(original.localize(query("0004.jpg"), bad), Error);
   EXPECT_THROW(Localizer(dir_ / "absent.obscura", {}), Error);
   EXPECT_THROW(Localizer(dir_ / "model" / "cameras.txt", {}), Error);
+}
+
+// Segment borders (fountain-P11, SIFT): the map keeps the label maps, and the centroid
+// matches of corresponding segments refine the pose without taking it far from the truth.
+TEST_F(LocalizerTest, SegmentRefinementUsesCentroidMatchesOfStoredLabelMaps) {
+  MapDatabase map = MapDatabase::open(dir_ / "segment.obscura");
+  for (const MapReference& reference : map.read_references(false)) EXPECT_FALSE(reference.labels.empty()) << reference.name;
+  MapDatabase original_map = MapDatabase::open(dir_ / "original.obscura");
+  for (const MapReference& reference : original_map.read_references(false)) EXPECT_TRUE(reference.labels.empty());
+
+  const Localizer segment = localizer("segment");
+  for (const PoseRefinement refine : {PoseRefinement::kSegments, PoseRefinement::kSegmentsAndFeatures}) {
+    LocalizeOptions options;
+    options.refine = refine;
+    const LocalizationResult result = segment.localize(query("0004.jpg"), options);
+    ASSERT_TRUE(result.localized) << result.reason;
+    ASSERT_TRUE(result.unrefined_cam_from_world.has_value());
+    const nlohmann::json& info = result.refinement;
+    EXPECT_EQ(info["method"], pose_refinement_name(refine));
+    EXPECT_TRUE(info["applied"].get<bool>()) << info.dump();
+    EXPECT_GE(info["centroid_matches"].get<int>(), 10) << info.dump();
+    EXPECT_GE(info["centroid_inliers"].get<int>(), 6) << info.dump();
+    EXPECT_FALSE(info.contains("skipped"));
+    EXPECT_EQ(result.to_json()["refinement"], info);
+    // The refinement moves the pose, but stays near the truth.
+    EXPECT_GT(center_distance(result.cam_from_world, *result.unrefined_cam_from_world), 0);
+    EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.3) << pose_refinement_name(refine);
+    EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 2.0) << pose_refinement_name(refine);
+  }
+
+  // Without refinement nothing about it is reported.
+  const LocalizationResult plain = segment.localize(query("0004.jpg"), {});
+  EXPECT_FALSE(plain.unrefined_cam_from_world.has_value());
+  EXPECT_FALSE(plain.to_json().contains("refinement"));
+}
+
+TEST_F(LocalizerTest, SegmentRefinementWithoutSegmentsIsSkippedWithAReason) {
+  LocalizeOptions options;
+  options.refine = PoseRefinement::kSegments;
+  const LocalizationResult result = localizer("original").localize(query("0004.jpg"), options);
+  ASSERT_TRUE(result.localized) << result.reason;
+  EXPECT_FALSE(result.refinement["applied"].get<bool>());
+  EXPECT_NE(result.refinement["skipped"].get<std::string>().find("no segment labels"), std::string::npos);
+  ASSERT_TRUE(result.unrefined_cam_from_world.has_value());
+  EXPECT_EQ(center_distance(result.cam_from_world, *result.unrefined_cam_from_world), 0);
+
+  EXPECT_EQ(parse_pose_refinement("segments+features"), PoseRefinement::kSegmentsAndFeatures);
+  EXPECT_THROW(parse_pose_refinement("centroids"), Error);
+  options.refine_max_error_px = 0;
+  EXPECT_THROW(localizer("original").localize(query("0004.jpg"), options), Error);
 }
 
 }  // namespace

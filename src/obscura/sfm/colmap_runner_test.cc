@@ -1,0 +1,87 @@
+#include "obscura/sfm/colmap_runner.h"
+
+#include <cstdlib>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "obscura/testing/testing.h"
+#include "obscura/util/error.h"
+#include "obscura/util/subprocess.h"
+
+namespace obscura {
+namespace {
+namespace fs = std::filesystem;
+
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ColmapRunner, OptionsAreChecked) {
+  ColmapOptions options;
+  EXPECT_NO_THROW(options.check());
+  options.camera_model = "PINHOLEX";
+  EXPECT_NE(error_of([&] { options.check(); }).find("--camera-model"), std::string::npos);
+  options = {};
+  options.matcher = "spatial";
+  EXPECT_NE(error_of([&] { options.check(); }).find("--matcher"), std::string::npos);
+  options = {};
+  options.matcher = "vocab_tree";
+  EXPECT_NE(error_of([&] { options.check(); }).find("--vocab-tree"), std::string::npos);
+  options = {};
+  options.max_image_size = -1;
+  EXPECT_THROW(options.check(), Error);
+  options = {};
+  options.threads = 0;
+  EXPECT_THROW(options.check(), Error);
+}
+
+TEST(ColmapRunner, AutoMatcherIsExhaustiveForSmallScenes) {
+  ColmapOptions options;
+  EXPECT_EQ(choose_matcher(options, 11), "exhaustive");
+  EXPECT_EQ(choose_matcher(options, options.exhaustive_max_images), "exhaustive");
+  EXPECT_EQ(choose_matcher(options, options.exhaustive_max_images + 1), "sequential");
+  const fs::path tree = testing::temp_dir("colmap_vocab") / "tree.bin";
+  std::ofstream(tree) << "x";
+  options.vocab_tree = tree;
+  EXPECT_EQ(choose_matcher(options, 5000), "vocab_tree");
+  options.matcher = "sequential";
+  EXPECT_EQ(choose_matcher(options, 3), "sequential");
+}
+
+TEST(ColmapRunner, MissingProgramIsAClearError) {
+  const fs::path dir = testing::temp_dir("colmap_missing");
+  fs::create_directories(dir / "images");
+  ColmapOptions options;
+  options.executable = "obscura-colmap-not-installed";
+  const std::string message =
+      error_of([&] { run_colmap_reconstruction(dir / "images", dir / "work", dir / "out", options); });
+  EXPECT_NE(message.find("'obscura-colmap-not-installed' was not found on PATH"), std::string::npos) << message;
+  EXPECT_NE(message.find("Debian package colmap"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+
+  // The default program name with a PATH that lacks it.
+  const char* saved = std::getenv("PATH");
+  const std::string path = saved ? saved : "";
+  setenv("PATH", (dir / "images").c_str(), 1);
+  const std::string default_message = error_of([&] { require_colmap(ColmapOptions{}); });
+  setenv("PATH", path.c_str(), 1);
+  EXPECT_NE(default_message.find("'colmap' was not found on PATH"), std::string::npos) << default_message;
+}
+
+TEST(ColmapRunner, TooFewImagesIsAnErrorBeforeColmapRuns) {
+  if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap is not installed (Debian package colmap)";
+  const fs::path dir = testing::temp_dir("colmap_empty");
+  fs::create_directories(dir / "images");
+  const std::string message = error_of([&] { run_colmap_reconstruction(dir / "images", dir / "work", dir / "out", {}); });
+  EXPECT_NE(message.find("SfM needs at least 2"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(dir / "work" / "database.db"));
+}
+
+}  // namespace
+}  // namespace obscura
