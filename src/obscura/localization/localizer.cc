@@ -128,6 +128,7 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"segment_matching",
            {{"dilation_px", segment_matching.dilation_px},
             {"min_segment_area_px", segment_matching.min_segment_area_px},
+            {"drop_frame_segments", segment_matching.drop_frame_segments},
             {"min_pair_matches", segment_matching.min_pair_matches},
             {"min_pair_iou", segment_matching.min_pair_iou}}}};
 }

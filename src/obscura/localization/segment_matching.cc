@@ -29,10 +29,12 @@ ImageSegments describe_segments(const cv::Mat& labels) {
       if (label < 0) fail("segment labels: negative label {} at pixel ({}, {})", label, x, y);
       if (static_cast<size_t>(label) >= segments.areas.size()) {
         segments.areas.resize(label + 1, 0);
+        segments.touches_frame.resize(label + 1, 0);
         sum_x.resize(label + 1, 0);
         sum_y.resize(label + 1, 0);
       }
       ++segments.areas[label];
+      if (x == 0 || y == 0 || x == labels.cols - 1 || y == labels.rows - 1) segments.touches_frame[label] = 1;
       sum_x[label] += x + 0.5;
       sum_y[label] += y + 0.5;
     }
@@ -67,6 +69,7 @@ std::vector<std::vector<int>> assign_to_segments(const ImageSegments& segments,
       if (x < 0 || y < 0 || x >= labels.cols || y >= labels.rows) continue;
       const int label = labels.at<int32_t>(y, x);
       if (segments.areas[label] < options.min_segment_area_px) continue;
+      if (options.drop_frame_segments && segments.touches_frame[label]) continue;
       if (std::find(found.begin(), found.end(), label) == found.end()) found.push_back(label);
     }
     std::sort(found.begin(), found.end());

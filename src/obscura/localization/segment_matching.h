@@ -17,6 +17,9 @@ struct SegmentMatchingOptions {
   // keypoints of border images lie on the border between two segments.
   int dilation_px = 5;
   int min_segment_area_px = 100;  // smaller segments are dropped
+  // Segments cut by the image frame are dropped too: their centroid moves with the
+  // frame, not with the scene.
+  bool drop_frame_segments = true;
   // A segment pair needs this many keypoint matches and this IoU of its matches
   // (matches / features of both segments) to be paired.
   int min_pair_matches = 3;
@@ -31,6 +34,7 @@ struct ImageSegments {
   cv::Mat labels;
   std::vector<int> areas;
   std::vector<Eigen::Vector2d> centroids;
+  std::vector<char> touches_frame;  // has a pixel in the first or last row or column
 };
 ImageSegments describe_segments(const cv::Mat& labels);
 

@@ -47,7 +47,9 @@ TEST(SegmentMatching, CentroidIsTheMeanPixelCentre) {
 
 TEST(SegmentMatching, KeypointsJoinEverySegmentTheirDilatedMasksCover) {
   const ImageSegments segments = describe_segments(scene_labels(0, 0));
-  const SegmentMatchingOptions options;
+  EXPECT_EQ(segments.touches_frame, (std::vector<char>{1, 0, 0, 0}));
+  SegmentMatchingOptions options;
+  options.drop_frame_segments = false;
   const auto assigned = assign_to_segments(
       segments, {{20.5, 20.5}, {35, 35}, {35, 15.5}, {35, 14.5}, {7, 72}, {-3, 5}, {500, 5}}, options);
   EXPECT_EQ(assigned[0], (std::vector<int>{0, 1}));  // on the border
@@ -62,6 +64,8 @@ TEST(SegmentMatching, KeypointsJoinEverySegmentTheirDilatedMasksCover) {
   tight.dilation_px = 0;
   EXPECT_EQ(assign_to_segments(segments, {{20.5, 20.5}, {20.5, 19.5}}, tight),
             (std::vector<std::vector<int>>{{1}, {0}}));
+  // By default the background, cut by the image frame, counts for nothing.
+  EXPECT_EQ(assign_to_segments(segments, {{20.5, 20.5}, {7, 72}}, {}), (std::vector<std::vector<int>>{{1}, {}}));
 }
 
 TEST(SegmentMatching, PairsCorrespondingSegmentsAndMatchesTheirCentroids) {
@@ -69,8 +73,10 @@ TEST(SegmentMatching, PairsCorrespondingSegmentsAndMatchesTheirCentroids) {
   const ImageSegments reference = describe_segments(scene_labels(6, 4));
   const auto query_points = border_points(0, 0);
   const auto reference_points = border_points(6, 4);
+  SegmentMatchingOptions with_frame;
+  with_frame.drop_frame_segments = false;
   const auto matches = match_segment_centroids(query, query_points, reference, reference_points,
-                                               identity_matches(query_points.size()), {});
+                                               identity_matches(query_points.size()), with_frame);
   // Segments 1 and 2 pair with themselves and move with the view; the background pairs too.
   ASSERT_EQ(matches.size(), 3u);
   std::vector<int> seen;
@@ -87,6 +93,11 @@ TEST(SegmentMatching, PairsCorrespondingSegmentsAndMatchesTheirCentroids) {
   }
   std::sort(seen.begin(), seen.end());
   EXPECT_EQ(seen, (std::vector<int>{0, 1, 2}));
+  // By default the background (cut by the frame) does not pair.
+  EXPECT_EQ(match_segment_centroids(query, query_points, reference, reference_points,
+                                    identity_matches(query_points.size()), {})
+                .size(),
+            2u);
 }
 
 TEST(SegmentMatching, EachSegmentPairsOnceAndWeakPairsAreDropped) {
@@ -99,6 +110,7 @@ TEST(SegmentMatching, EachSegmentPairsOnceAndWeakPairsAreDropped) {
   for (int k = 0; k < 6; ++k) crossed.emplace_back(2 * k, 2 * k + 1);
   SegmentMatchingOptions options;
   options.min_pair_iou = 0;
+  options.drop_frame_segments = false;
   const auto matches = match_segment_centroids(query, points, reference, points, crossed, options);
   std::vector<int> query_used, reference_used;
   for (const CentroidMatch& match : matches) {
