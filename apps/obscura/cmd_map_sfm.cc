@@ -64,6 +64,8 @@ void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global) {
   sfm->add_option("--workspace", sfm_args->workspace,
                   "Folder for the obfuscated images, COLMAP's database and log (default: OUT.work)");
   sfm->add_option("--camera-model", sfm_args->colmap.camera_model, "COLMAP camera model")->capture_default_str();
+  sfm->add_option("--camera-params", sfm_args->colmap.camera_params,
+                  "Known intrinsics, COLMAP's comma-separated parameters of --camera-model (PINHOLE: fx,fy,cx,cy)");
   sfm->add_flag("--single-camera", sfm_args->colmap.single_camera, "All images share one camera");
   sfm->add_option("--max-image-size", sfm_args->colmap.max_image_size,
                   "Long side SIFT runs at (0: COLMAP's default); poses stay at full resolution")

@@ -1,6 +1,7 @@
 #include "obscura/sfm/colmap_runner.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/util/error.h"
@@ -36,6 +37,17 @@ void ColmapOptions::check() const {
                                   "THIN_PRISM_FISHEYE"};
   if (std::find(std::begin(kModels), std::end(kModels), camera_model) == std::end(kModels)) {
     fail("--camera-model: '{}' is not a COLMAP camera model (e.g. SIMPLE_RADIAL, PINHOLE, OPENCV)", camera_model);
+  }
+  for (size_t start = 0; !camera_params.empty() && start <= camera_params.size();) {
+    size_t end = camera_params.find(',', start);
+    if (end == std::string::npos) end = camera_params.size();
+    const std::string value = camera_params.substr(start, end - start);
+    char* parsed_end = nullptr;
+    std::strtod(value.c_str(), &parsed_end);
+    if (value.empty() || parsed_end != value.c_str() + value.size()) {
+      fail("--camera-params: expected comma-separated numbers, got '{}'", camera_params);
+    }
+    start = end + 1;
   }
   if (max_image_size < 0) fail("--max-image-size: expected >= 0 (0: COLMAP's default), got {}", max_image_size);
   if (max_num_features < 1) fail("--max-features: expected >= 1, got {}", max_num_features);
@@ -94,6 +106,9 @@ ColmapRunSummary run_colmap_reconstruction(const fs::path& images_dir, const fs:
                                       "--SiftExtraction.use_gpu", "0",
                                       "--SiftExtraction.num_threads", threads,
                                       "--SiftExtraction.max_num_features", std::to_string(options.max_num_features)};
+  if (!options.camera_params.empty()) {
+    extract.insert(extract.end(), {"--ImageReader.camera_params", options.camera_params});
+  }
   if (options.max_image_size > 0) {
     extract.insert(extract.end(), {"--SiftExtraction.max_image_size", std::to_string(options.max_image_size)});
   }

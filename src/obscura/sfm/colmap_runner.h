@@ -11,6 +11,11 @@ struct ColmapOptions {
   std::string executable = "colmap";  // a name looked up on PATH, or a path
   std::string camera_model = "SIMPLE_RADIAL";
   bool single_camera = false;  // one camera for every image (photos from one device)
+  // Known intrinsics as COLMAP's comma-separated parameters of `camera_model` (e.g.
+  // "fx,fy,cx,cy" for PINHOLE), the starting point of the bundle adjustment; empty:
+  // estimated. COLMAP keeps the principal point fixed, so a known one avoids an
+  // orientation bias of (offset / focal) radians.
+  std::string camera_params;
   int max_image_size = 0;      // SIFT runs on images downscaled to this long side; 0: COLMAP's default
   int max_num_features = 4096;
   // Pair selection: "auto" matches all pairs up to `exhaustive_max_images` images, above

@@ -34,6 +34,13 @@ TEST(ColmapRunner, OptionsAreChecked) {
   options.matcher = "vocab_tree";
   EXPECT_NE(error_of([&] { options.check(); }).find("--vocab-tree"), std::string::npos);
   options = {};
+  options.camera_params = "1379.7,1382,760.6,503.7";
+  EXPECT_NO_THROW(options.check());
+  options.camera_params = "1379.7,,760";
+  EXPECT_NE(error_of([&] { options.check(); }).find("--camera-params"), std::string::npos);
+  options.camera_params = "f=1379";
+  EXPECT_THROW(options.check(), Error);
+  options = {};
   options.max_image_size = -1;
   EXPECT_THROW(options.check(), Error);
   options = {};

@@ -33,6 +33,8 @@ class ObfuscatedReconstructionTest : public ::testing::Test {
     options.obfuscation.method = method;
     options.colmap.camera_model = "PINHOLE";
     options.colmap.single_camera = true;
+    // The calibration, as a device that took the photos knows it.
+    options.colmap.camera_params = "1379.74,1382.08,760.595,503.655";
     options.colmap.max_image_size = 640;
     options.colmap.max_num_features = 2048;
     options.colmap.threads = 2;
@@ -58,7 +60,7 @@ TEST_F(ObfuscatedReconstructionTest, OriginalImagesReconstructToGroundTruth) {
   EXPECT_EQ(alignment.alignment.num_inliers, 11);
   // An 8 m camera path: centimetre positions, sub-degree orientations.
   EXPECT_LT(alignment.median_position_error, 0.05) << alignment.to_json().dump(2);
-  EXPECT_LT(alignment.median_orientation_error_deg, 0.5) << alignment.to_json().dump(2);
+  EXPECT_LT(alignment.median_orientation_error_deg, 0.2) << alignment.to_json().dump(2);
   for (const AlignedImageError& image : alignment.images) EXPECT_LT(image.position_error, 0.2) << image.name;
 }
 
