@@ -121,8 +121,10 @@ TEST_F(EvalCliTest, MapModelProvidesTheReferencePoses) {
                                                 image.cam_from_world.center() + Eigen::Vector3d(0.4, 0, 0));
   }
   write_colmap_text(moved, dir_ / "map_model");
+  write_file_atomic(dir_ / "queries.txt", "0004.jpg\n");  // one query keeps the test short
+  const std::string protocol = " --protocol " + shell_quote("list:" + (dir_ / "queries.txt").string());
   const fs::path out = dir_ / "map_model_eval";
-  const auto run = run_command(cli_ + " eval" + scene_ + " --obfuscation original --map-model " +
+  const auto run = run_command(cli_ + " eval" + scene_ + protocol + " --obfuscation original --map-model " +
                                shell_quote((dir_ / "map_model").string()) + " --out " + shell_quote(out.string()));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_EQ(metrics(out)["config"]["map_model"], (dir_ / "map_model").string());
@@ -132,7 +134,8 @@ TEST_F(EvalCliTest, MapModelProvidesTheReferencePoses) {
   EXPECT_LT(center_distance(reference->cam_from_world, moved.find_image("0005.jpg")->cam_from_world), 1e-9);
 
   // Run again with the ground truth as the map model: the moved map is not reused.
-  const auto again = run_command(cli_ + " eval" + scene_ + " --obfuscation original --out " + shell_quote(out.string()));
+  const auto again =
+      run_command(cli_ + " eval" + scene_ + protocol + " --obfuscation original --out " + shell_quote(out.string()));
   ASSERT_EQ(again.exit_code, 0) << again.output;
   MapDatabase rebuilt = MapDatabase::open(out / "map.obscura");
   const ColmapModel truth = read_colmap_model(dir_ / "model");

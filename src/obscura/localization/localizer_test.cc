@@ -131,10 +131,13 @@ TEST_F(LocalizerTest, SegmentRefinementUsesCentroidMatchesOfStoredLabelMaps) {
     EXPECT_GE(info["centroid_inliers"].get<int>(), 6) << info.dump();
     EXPECT_FALSE(info.contains("skipped"));
     EXPECT_EQ(result.to_json()["refinement"], info);
-    // The refinement moves the pose, but stays near the truth.
+    // The refinement moves the pose but stays near the truth. A dozen centroid matches
+    // alone constrain it less well than the feature inliers (see docs/completeness.md):
+    // centimetres become decimetres; added to the feature inliers they change little.
+    const bool alone = refine == PoseRefinement::kSegments;
     EXPECT_GT(center_distance(result.cam_from_world, *result.unrefined_cam_from_world), 0);
-    EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.3) << pose_refinement_name(refine);
-    EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 2.0) << pose_refinement_name(refine);
+    EXPECT_LT(center_distance(result.cam_from_world, truth_), alone ? 0.6 : 0.1) << pose_refinement_name(refine);
+    EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), alone ? 4.0 : 1.0) << pose_refinement_name(refine);
   }
 
   // Without refinement nothing about it is reported.
