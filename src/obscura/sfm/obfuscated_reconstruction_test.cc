@@ -1,4 +1,4 @@
-// COLMAP on fountain-P11 (all 11 images, SIFT at 640 px so each run stays well under a
+// COLMAP on fountain-P11 (all 11 images, SIFT at 512 px so each run stays well under a
 // minute on two cores): original and Canny-edge images reconstruct, and their poses
 // agree with the ground truth after a similarity alignment. (COLMAP's SIFT finds no
 // initial pair on segment borders; the paper reconstructs those with learned features.)
@@ -35,8 +35,8 @@ class ObfuscatedReconstructionTest : public ::testing::Test {
     options.colmap.single_camera = true;
     // The calibration, as a device that took the photos knows it.
     options.colmap.camera_params = "1379.74,1382.08,760.595,503.655";
-    options.colmap.max_image_size = 640;
-    options.colmap.max_num_features = 2048;
+    options.colmap.max_image_size = 512;
+    options.colmap.max_num_features = 1500;
     options.colmap.threads = 2;
     options.workspace = dir / "work";
     options.models_dir = testing::shared_models_dir();
