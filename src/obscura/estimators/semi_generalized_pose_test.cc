@@ -55,6 +55,35 @@ TEST(SemiGeneralizedPose, NoiseAndOutliersStayWithinStatedTolerances) {
   EXPECT_LT(angles[angles.size() / 2], 0.5);
 }
 
+// Refinement alone (as segment-centroid matches use it): a pose a few centimetres and a
+// fraction of a degree off converges to the truth on exact matches; matches far off at
+// the start are left out, and with fewer than six usable matches the pose stays.
+TEST(SemiGeneralizedPose, RefinementConvergesFromANearbyPose) {
+  Random random(6);
+  const testing::SyntheticScene scene = make_scene(random, 4, 800);
+  std::vector<ReferenceView> views = make_views(random, scene, 12, 0, 0);
+  const Rigid3d truth = scene.query_from_world.to_rigid();
+  const Rigid3d start(Eigen::AngleAxisd(0.002, Eigen::Vector3d::UnitY()) * truth.rotation,
+                      truth.translation + Eigen::Vector3d(0.01, -0.005, 0.008));
+  views[0].query_points[0] += Eigen::Vector2d(60, -40);  // an outlier, rejected at the start pose
+  const PoseEstimate refined = refine_semi_generalized_pose(scene.camera, views, start, 4.0);
+  ASSERT_TRUE(refined.success);
+  EXPECT_LT(center_distance(refined.cam_from_world, truth), 1e-4);
+  EXPECT_LT(rotation_distance_deg(refined.cam_from_world, truth), 1e-3);
+  EXPECT_FALSE(refined.inliers[0][0]);
+  EXPECT_EQ(refined.num_inliers, 4 * 12 - 1);
+
+  std::vector<ReferenceView> few = views;
+  for (ReferenceView& view : few) {
+    view.query_points.resize(1);
+    view.reference_points.resize(1);
+    view.scores.clear();
+  }
+  const PoseEstimate unchanged = refine_semi_generalized_pose(scene.camera, few, start, 4.0);
+  EXPECT_LT(center_distance(unchanged.cam_from_world, start), 1e-12);
+  EXPECT_THROW(refine_semi_generalized_pose(scene.camera, views, start, 0.0), Error);
+}
+
 TEST(SemiGeneralizedPose, DegenerateInputFailsWithAReason) {
   Random random(3);
   const testing::SyntheticScene scene = make_scene(random, 3, 1000);
