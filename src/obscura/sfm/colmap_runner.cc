@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/util/error.h"
@@ -19,12 +23,22 @@ int count_images(const fs::path& dir) {
   return count;
 }
 
+// COLMAP ends a failure with its reason ("ERROR: ..."): the last non-empty log line.
+std::string last_log_line(const fs::path& log) {
+  std::istringstream lines(file_tail(log, 4096));
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    const size_t start = line.find_first_not_of(" \t\r");
+    if (start != std::string::npos) last = line.substr(start);
+  }
+  return last.empty() ? "no output" : last;
+}
+
 void run_step(const ColmapOptions& options, std::vector<std::string> arguments, const fs::path& log) {
   arguments.insert(arguments.begin(), options.executable);
   const int status = run_subprocess(arguments, log);
   if (status != 0) {
-    fail("colmap {} failed (exit status {}); end of {}:\n{}", arguments[1], status, log.string(),
-         file_tail(log, 1500));
+    fail("colmap {} failed (exit status {}): {} (log: {})", arguments[1], status, last_log_line(log), log.string());
   }
 }
 

@@ -50,8 +50,8 @@ using ColmapStepCallback = std::function<void(const std::string& step)>;
 // database left there by an earlier run is replaced), and writes the reconstruction
 // with the most registered images to `out_dir` as a COLMAP text model (atomically: a
 // sibling folder renamed into place). COLMAP's output goes to `workspace`/colmap.log.
-// Throws when the program is not on PATH, a step fails (with the end of its log) or no
-// reconstruction comes out.
+// Throws when the program is not on PATH, a step fails (with the last line of its log)
+// or no reconstruction comes out.
 ColmapRunSummary run_colmap_reconstruction(const std::filesystem::path& images_dir,
                                            const std::filesystem::path& workspace,
                                            const std::filesystem::path& out_dir, const ColmapOptions& options,

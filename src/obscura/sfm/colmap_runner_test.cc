@@ -81,6 +81,24 @@ TEST(ColmapRunner, MissingProgramIsAClearError) {
   EXPECT_NE(default_message.find("'colmap' was not found on PATH"), std::string::npos) << default_message;
 }
 
+// A step that fails ends the run with a one-line reason: the last line COLMAP logged.
+TEST(ColmapRunner, FailingStepReportsTheLastLogLine) {
+  const fs::path dir = testing::temp_dir("colmap_failing");
+  fs::create_directories(dir / "images");
+  std::ofstream(dir / "images" / "a.jpg") << "x";
+  std::ofstream(dir / "images" / "b.jpg") << "x";
+  const fs::path fake = dir / "fake-colmap";
+  std::ofstream(fake) << "#!/bin/sh\necho \"$1 started\"\necho '  ERROR: no good pair found'\necho\nexit 3\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  ColmapOptions options;
+  options.executable = fake.string();
+  const std::string message =
+      error_of([&] { run_colmap_reconstruction(dir / "images", dir / "work", dir / "out", options); });
+  EXPECT_EQ(message, "colmap feature_extractor failed (exit status 3): ERROR: no good pair found (log: " +
+                         (dir / "work" / "colmap.log").string() + ")");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(ColmapRunner, TooFewImagesIsAnErrorBeforeColmapRuns) {
   if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap is not installed (Debian package colmap)";
   const fs::path dir = testing::temp_dir("colmap_empty");
