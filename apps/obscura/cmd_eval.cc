@@ -48,10 +48,12 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
   const nlohmann::json metrics = metrics_json(output);
   if (metrics.contains("refinement")) {
     const nlohmann::json& refinement = metrics["refinement"];
+    std::printf("--refine %s over the same queries (%d refined):\n", refinement.value("method", "?").c_str(),
+                refinement.value("applied", 0));
     for (const char* side : {"without", "with"}) {
       const nlohmann::json& accuracy = refinement[side];
-      std::string line = fmt::format("  {:<7} refinement ({}) {:>4}/{:<4}", side, refinement.value("method", "?"),
-                                     accuracy["localized"].get<int>(), accuracy["queries"].get<int>());
+      std::string line = fmt::format("  {:<26} {:>4}/{:<4}", side, accuracy["localized"].get<int>(),
+                                     accuracy["queries"].get<int>());
       for (const auto& [key, recall] : accuracy["recall"].items()) line += fmt::format(" {:>13.3f}", recall.get<double>());
       auto value = [](const nlohmann::json& v, const char* unit) {
         return v.is_number() ? fmt::format("{:.4f}{}", v.get<double>(), unit) : std::string("inf");

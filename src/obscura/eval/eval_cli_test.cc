@@ -84,7 +84,7 @@ TEST_F(EvalCliTest, SegmentRefinementIsComparedAndBandwidthReported) {
   const auto run = run_command(cli_ + " eval" + scene_ + " --obfuscation segment --refine segments --jobs 2 --out " +
                                shell_quote(out.string()));
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_NE(run.output.find("without refinement (segments)"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("--refine segments over the same queries"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("bytes/query: bilevel_png"), std::string::npos) << run.output;
   const nlohmann::json m = metrics(out);
   const nlohmann::json& refinement = m["refinement"];
