@@ -43,22 +43,24 @@ double error_or_infinity(const nlohmann::json& value) {
 }  // namespace
 
 nlohmann::json refinement_summary(const EvaluationOutput& output) {
+  // Over every query: one that was not localized (so not refined) counts alike on both sides.
   std::vector<QueryOutcome> with, without;
   std::string method;
   int applied = 0;
+  bool any = false;
   for (const EvaluatedQuery& query : output.queries) {
-    if (!query.details.is_object() || !query.details.contains("unrefined_error")) continue;
     with.push_back(query.outcome);
-    QueryOutcome before = query.outcome;
+    without.push_back(query.outcome);
+    if (!query.details.is_object() || !query.details.contains("unrefined_error")) continue;
+    any = true;
     const nlohmann::json& error = query.details["unrefined_error"];
-    before.position_error_m = error_or_infinity(error.value("position_error_m", nlohmann::json()));
-    before.orientation_error_deg = error_or_infinity(error.value("orientation_error_deg", nlohmann::json()));
-    without.push_back(before);
+    without.back().position_error_m = error_or_infinity(error.value("position_error_m", nlohmann::json()));
+    without.back().orientation_error_deg = error_or_infinity(error.value("orientation_error_deg", nlohmann::json()));
     const nlohmann::json refinement = query.details.value("refinement", nlohmann::json::object());
     method = refinement.value("method", method);
     applied += refinement.value("applied", false);
   }
-  if (with.empty()) return nullptr;
+  if (!any) return nullptr;
   const std::vector<RecallThreshold> thresholds = output.thresholds();
   return {{"method", method},
           {"applied", applied},

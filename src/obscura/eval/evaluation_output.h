@@ -35,9 +35,10 @@ struct EvaluationOutput {
 // (refinement_summary) when they were refined.
 nlohmann::json metrics_json(const EvaluationOutput& output);
 
-// Accuracy with and without the pose refinement, over the queries whose details hold
-// "unrefined_error": {"method", "with": {...}, "without": {...}, "applied"} with each side
-// as in metrics.json (queries, localized, medians, recall). Null when there are none.
+// Accuracy with and without the pose refinement over all queries, the unrefined errors
+// taken from the details' "unrefined_error" (queries without one count alike on both
+// sides): {"method", "applied", "with": {...}, "without": {...}}, each side as in
+// metrics.json (queries, localized, medians, recall). Null when no query has one.
 nlohmann::json refinement_summary(const EvaluationOutput& output);
 
 // Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json and

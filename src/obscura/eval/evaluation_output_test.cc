@@ -35,6 +35,32 @@ TEST(EvaluationOutput, MetricsHaveExactlyTheDocumentedKeys) {
   EXPECT_TRUE(metrics["per_query"][1]["position_error_m"].is_null());
 }
 
+// Without sizes or refinement details the documented keys stay exactly those above; with
+// them "bandwidth" and "refinement" join, the latter over every query.
+TEST(EvaluationOutput, RefinementIsComparedOverAllQueries) {
+  EvaluationOutput output;
+  output.config = {{"thresholds", "0.05,1;0.25,2"}};
+  output.queries = {query("a.jpg", true, 0.01), query("b.jpg", false, 0), query("c.jpg", true, 0.02)};
+  output.queries[0].details["unrefined_error"] = {{"position_error_m", 0.2}, {"orientation_error_deg", 0.1}};
+  output.queries[0].details["refinement"] = {{"method", "segments"}, {"applied", true}};
+  output.queries[2].details["unrefined_error"] = {{"position_error_m", 0.02}, {"orientation_error_deg", 0.0}};
+  output.queries[2].details["refinement"] = {{"method", "segments"}, {"applied", false}};
+  const nlohmann::json metrics = metrics_json(output);
+  ASSERT_TRUE(metrics.contains("refinement"));
+  EXPECT_FALSE(metrics.contains("bandwidth"));
+  const nlohmann::json& refinement = metrics["refinement"];
+  EXPECT_EQ(refinement["method"], "segments");
+  EXPECT_EQ(refinement["applied"], 1);
+  EXPECT_EQ(refinement["with"]["queries"], 3);
+  EXPECT_EQ(refinement["without"]["queries"], 3);
+  EXPECT_EQ(refinement["with"]["recall"], metrics["recall"]);
+  // Without the refinement a.jpg was 0.2 m off: one of three within 5 cm instead of two.
+  EXPECT_NEAR(refinement["without"]["recall"]["0.05m_1deg"].get<double>(), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(refinement["with"]["recall"]["0.05m_1deg"].get<double>(), 2.0 / 3, 1e-12);
+  EXPECT_EQ(refinement["without"]["localized"], 2);
+  EXPECT_TRUE(refinement_summary(EvaluationOutput{output.config, {query("d.jpg", true, 0.0)}, nullptr}).is_null());
+}
+
 TEST(EvaluationOutput, ShardsMergeIntoTheWholeRun) {
   const auto dir = testing::temp_dir("eval_merge");
   EvaluationOutput shard0, shard1, whole;
