@@ -45,9 +45,8 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
   row += fmt::format(" {:>10} {:>10} {:>8.0f}", error(summary.median_position_error_m, "m"),
                      error(summary.median_orientation_error_deg, "°"), summary.mean_time_ms);
   std::printf("%s\n%s\n", header.c_str(), row.c_str());
-  const nlohmann::json metrics = metrics_json(output);
-  if (metrics.contains("refinement")) {
-    const nlohmann::json& refinement = metrics["refinement"];
+  const nlohmann::json refinement = refinement_summary(output);
+  if (!refinement.is_null()) {
     std::printf("--refine %s over the same queries (%d refined):\n", refinement.value("method", "?").c_str(),
                 refinement.value("applied", 0));
     for (const char* side : {"without", "with"}) {
@@ -63,18 +62,19 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
       std::printf("%s\n", line.c_str());
     }
   }
-  if (metrics.contains("bandwidth")) {
+  const nlohmann::json bandwidth = bandwidth_json(output);
+  if (!bandwidth.is_null()) {
     std::string line = "bytes/query:";
-    for (const auto& [encoding, bytes] : metrics["bandwidth"]["mean_query_bytes"].items()) {
+    for (const auto& [encoding, bytes] : bandwidth["mean_query_bytes"].items()) {
       if (bytes.is_number()) line += fmt::format(" {} {:.0f},", encoding, bytes.get<double>());
     }
-    const nlohmann::json& map = metrics["bandwidth"]["map_bytes_per_reference"];
+    const nlohmann::json& map = bandwidth["map_bytes_per_reference"];
     if (map.is_object()) {
       line += " map/reference:";
       for (const auto& [key, bytes] : map.items()) line += fmt::format(" {} {:.0f},", key, bytes.get<double>());
     }
     line += " 1000 features:";
-    for (const auto& [name, cost] : metrics["bandwidth"]["features_1000"].items()) {
+    for (const auto& [name, cost] : bandwidth["features_1000"].items()) {
       line += fmt::format(" {} {},", name, cost["bytes"].get<int>());
     }
     line.pop_back();

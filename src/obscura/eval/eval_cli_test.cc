@@ -32,7 +32,9 @@ class EvalCliTest : public ::testing::Test {
              shell_quote((dir_ / "model").string()) + " --feature-set max_size=800 --retrieval-set clusters=16";
   }
 
-  nlohmann::json metrics(const fs::path& out) { return nlohmann::json::parse(read_file(out / "metrics.json")); }
+  nlohmann::json metrics(const fs::path& out, const char* file = "metrics.json") {
+    return nlohmann::json::parse(read_file(out / file));
+  }
 
   fs::path dir_;
   std::string cli_, scene_;
@@ -48,11 +50,12 @@ TEST_F(EvalCliTest, LeaveOneOutWritesResultsMetricsAndReport) {
   const nlohmann::json m = metrics(out);
   std::vector<std::string> keys;
   for (const auto& [key, value] : m.items()) keys.push_back(key);
-  // The keys of the first releases, plus "bandwidth".
-  EXPECT_EQ(keys, (std::vector<std::string>{"bandwidth", "config", "localized", "median_orientation_error_deg",
+  // Exactly the documented keys; bandwidth goes to its own file.
+  EXPECT_EQ(keys, (std::vector<std::string>{"config", "localized", "median_orientation_error_deg",
                                             "median_position_error_m", "per_query", "queries", "recall"}));
+  EXPECT_FALSE(fs::exists(out / "refinement.json"));
   // Original photos: colour, so no bilevel encodings; JPEG q80 is far smaller than PNG.
-  const nlohmann::json& bandwidth = m["bandwidth"];
+  const nlohmann::json bandwidth = metrics(out, "bandwidth.json");
   EXPECT_EQ(bandwidth["queries"], 4);
   EXPECT_TRUE(bandwidth["mean_query_bytes"]["bilevel_png"].is_null());
   EXPECT_LT(3 * bandwidth["mean_query_bytes"]["jpg_q80"].get<double>(), bandwidth["mean_query_bytes"]["png"].get<double>());
@@ -87,18 +90,19 @@ TEST_F(EvalCliTest, SegmentRefinementIsComparedAndBandwidthReported) {
   EXPECT_NE(run.output.find("--refine segments over the same queries"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("bytes/query: bilevel_png"), std::string::npos) << run.output;
   const nlohmann::json m = metrics(out);
-  const nlohmann::json& refinement = m["refinement"];
+  const nlohmann::json refinement = metrics(out, "refinement.json");
+  const nlohmann::json bandwidth = metrics(out, "bandwidth.json");
   EXPECT_EQ(refinement["method"], "segments");
   EXPECT_EQ(refinement["with"]["queries"], 4);
   EXPECT_EQ(refinement["with"]["localized"], refinement["without"]["localized"]);
   EXPECT_EQ(refinement["with"]["median_position_error_m"], m["median_position_error_m"]);
   EXPECT_GE(refinement["applied"].get<int>(), 1) << refinement.dump(2);
-  const nlohmann::json& bytes = m["bandwidth"]["mean_query_bytes"];
+  const nlohmann::json& bytes = bandwidth["mean_query_bytes"];
   // Borders are two-valued: a bit per pixel beats every 8-bit encoding.
   ASSERT_TRUE(bytes["bilevel_png"].is_number()) << bytes.dump();
   EXPECT_LT(bytes["bilevel_png"].get<double>(), bytes["png"].get<double>());
   EXPECT_LT(bytes["pbm_zst"].get<double>(), bytes["jpg_q80"].get<double>());
-  EXPECT_GT(m["bandwidth"]["map_bytes_per_reference"]["labels"].get<double>(), 0);
+  EXPECT_GT(bandwidth["map_bytes_per_reference"]["labels"].get<double>(), 0);
   const std::string report = read_file(out / "report.html");
   EXPECT_NE(report.find("Pose refinement (segments)"), std::string::npos);
   EXPECT_NE(report.find("Bandwidth"), std::string::npos);
@@ -107,9 +111,8 @@ TEST_F(EvalCliTest, SegmentRefinementIsComparedAndBandwidthReported) {
   const auto merged = run_command(cli_ + " eval merge --out " + shell_quote((dir_ / "merged").string()) + " " +
                                   shell_quote(out.string()));
   ASSERT_EQ(merged.exit_code, 0) << merged.output;
-  const nlohmann::json joined = metrics(dir_ / "merged");
-  EXPECT_EQ(joined["refinement"], refinement);
-  EXPECT_EQ(joined["bandwidth"], m["bandwidth"]);
+  EXPECT_EQ(metrics(dir_ / "merged", "refinement.json"), refinement);
+  EXPECT_EQ(metrics(dir_ / "merged", "bandwidth.json"), bandwidth);
 }
 
 // --map-model takes the map's poses from another model than the one queries are scored on.

@@ -283,11 +283,9 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
     input.reasons.push_back(query.reason);
   }
   input.figures = figures;
-  const nlohmann::json metrics = metrics_json(output);
-  if (metrics.contains("refinement")) input.tables.push_back(refinement_table(metrics["refinement"]));
-  if (metrics.contains("bandwidth")) {
-    if (auto table = bandwidth_table(metrics["bandwidth"])) input.tables.push_back(std::move(*table));
-  }
+  const nlohmann::json refinement = refinement_summary(output);
+  if (!refinement.is_null()) input.tables.push_back(refinement_table(refinement));
+  if (auto table = bandwidth_table(bandwidth_json(output))) input.tables.push_back(std::move(*table));
   write_file_atomic(out_dir / "report.html", render_report_html(input));
 }
 

@@ -71,18 +71,16 @@ nlohmann::json refinement_summary(const EvaluationOutput& output) {
 nlohmann::json metrics_json(const EvaluationOutput& output) {
   nlohmann::json metrics = accuracy_json(output.summary());
   nlohmann::json per_query = nlohmann::json::array();
-  std::vector<nlohmann::json> details;
-  for (const EvaluatedQuery& query : output.queries) {
-    per_query.push_back(outcome_to_json(query.outcome));
-    details.push_back(query.details);
-  }
+  for (const EvaluatedQuery& query : output.queries) per_query.push_back(outcome_to_json(query.outcome));
   metrics["per_query"] = per_query;
   metrics["config"] = output.config;
-  const nlohmann::json bandwidth = bandwidth_summary(details, output.map_bytes_per_reference);
-  if (!bandwidth.is_null()) metrics["bandwidth"] = bandwidth;
-  const nlohmann::json refinement = refinement_summary(output);
-  if (!refinement.is_null()) metrics["refinement"] = refinement;
   return metrics;
+}
+
+nlohmann::json bandwidth_json(const EvaluationOutput& output) {
+  std::vector<nlohmann::json> details;
+  for (const EvaluatedQuery& query : output.queries) details.push_back(query.details);
+  return bandwidth_summary(details, output.map_bytes_per_reference);
 }
 
 void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
@@ -99,6 +97,11 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   write_pose_file(dir / "results.txt", poses);
   write_file_atomic(dir / "metrics.json", metrics_json(output).dump(2) + "\n");
   write_file_atomic(dir / "details.json", details.dump(2) + "\n");
+  // Extras beside metrics.json, whose keys stay exactly the documented ones.
+  const nlohmann::json bandwidth = bandwidth_json(output);
+  if (!bandwidth.is_null()) write_file_atomic(dir / "bandwidth.json", bandwidth.dump(2) + "\n");
+  const nlohmann::json refinement = refinement_summary(output);
+  if (!refinement.is_null()) write_file_atomic(dir / "refinement.json", refinement.dump(2) + "\n");
 }
 
 EvaluationOutput read_evaluation(const fs::path& dir) {
@@ -117,8 +120,9 @@ EvaluationOutput read_evaluation(const fs::path& dir) {
   EvaluationOutput output;
   try {
     output.config = metrics.at("config");
-    if (metrics.contains("bandwidth")) {
-      output.map_bytes_per_reference = metrics["bandwidth"].value("map_bytes_per_reference", nlohmann::json());
+    if (fs::exists(dir / "bandwidth.json")) {
+      output.map_bytes_per_reference =
+          nlohmann::json::parse(read_file(dir / "bandwidth.json")).value("map_bytes_per_reference", nlohmann::json());
     }
     for (const nlohmann::json& entry : metrics.at("per_query")) {
       EvaluatedQuery query;

@@ -31,9 +31,12 @@ struct EvaluationOutput {
 
 // metrics.json with the keys queries, localized, median_position_error_m,
 // median_orientation_error_deg, recall, per_query, config (infinite medians are null),
-// plus "bandwidth" (bandwidth_summary) when the queries have sizes and "refinement"
-// (refinement_summary) when they were refined.
+// and no others: tools that read it rely on exactly these.
 nlohmann::json metrics_json(const EvaluationOutput& output);
+
+// bandwidth_summary over the queries' details and the map's bytes per reference (null
+// when the queries carry no sizes).
+nlohmann::json bandwidth_json(const EvaluationOutput& output);
 
 // Accuracy with and without the pose refinement over all queries, the unrefined errors
 // taken from the details' "unrefined_error" (queries without one count alike on both
@@ -41,8 +44,10 @@ nlohmann::json metrics_json(const EvaluationOutput& output);
 // metrics.json (queries, localized, medians, recall). Null when no query has one.
 nlohmann::json refinement_summary(const EvaluationOutput& output);
 
-// Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json and
-// DIR/details.json (per query: reason, retrieval, inliers, timings), each atomically.
+// Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json,
+// DIR/details.json (per query: reason, retrieval, inliers, timings) and, when not null,
+// DIR/bandwidth.json (bandwidth_json) and DIR/refinement.json (refinement_summary), each
+// atomically.
 void write_evaluation(const std::filesystem::path& dir, const EvaluationOutput& output);
 // Reads what write_evaluation wrote (for `obscura eval merge`).
 EvaluationOutput read_evaluation(const std::filesystem::path& dir);

@@ -35,8 +35,8 @@ TEST(EvaluationOutput, MetricsHaveExactlyTheDocumentedKeys) {
   EXPECT_TRUE(metrics["per_query"][1]["position_error_m"].is_null());
 }
 
-// Without sizes or refinement details the documented keys stay exactly those above; with
-// them "bandwidth" and "refinement" join, the latter over every query.
+// The refinement comparison (refinement.json) covers every query; metrics.json keeps
+// exactly its documented keys.
 TEST(EvaluationOutput, RefinementIsComparedOverAllQueries) {
   EvaluationOutput output;
   output.config = {{"thresholds", "0.05,1;0.25,2"}};
@@ -46,9 +46,9 @@ TEST(EvaluationOutput, RefinementIsComparedOverAllQueries) {
   output.queries[2].details["unrefined_error"] = {{"position_error_m", 0.02}, {"orientation_error_deg", 0.0}};
   output.queries[2].details["refinement"] = {{"method", "segments"}, {"applied", false}};
   const nlohmann::json metrics = metrics_json(output);
-  ASSERT_TRUE(metrics.contains("refinement"));
-  EXPECT_FALSE(metrics.contains("bandwidth"));
-  const nlohmann::json& refinement = metrics["refinement"];
+  EXPECT_FALSE(metrics.contains("refinement"));
+  EXPECT_TRUE(bandwidth_json(output).is_null());
+  const nlohmann::json refinement = refinement_summary(output);
   EXPECT_EQ(refinement["method"], "segments");
   EXPECT_EQ(refinement["applied"], 1);
   EXPECT_EQ(refinement["with"]["queries"], 3);
