@@ -311,7 +311,7 @@ PoseEstimate estimate_semi_generalized_pose(const Camera& query_camera, const st
   }
   // Reference centres that all coincide leave the scale of the query translation free.
   double spread = 0, extent = 0;
-  Eigen::Vector3d first_center;
+  Eigen::Vector3d first_center = Eigen::Vector3d::Zero();
   bool have_first = false;
   for (const ViewData& d : data) {
     if (d.size == 0) continue;
