@@ -103,11 +103,7 @@ fs::path output_path(const fs::path& dir, const std::string& name, ImageFormat f
 }
 
 ImageFormat choose_format(const std::string& requested, const ObfuscatedImage& result) {
-  if (requested != "auto") return parse_image_format(requested);
-  if (result.two_valued) return ImageFormat::bilevel_png;
-  // Random-colour masks and class colours must stay exact: JPEG would blur segment edges.
-  if (!result.labels.empty()) return ImageFormat::png;
-  return ImageFormat::jpg;
+  return requested == "auto" ? auto_image_format(result) : parse_image_format(requested);
 }
 
 void print_methods(bool json) {

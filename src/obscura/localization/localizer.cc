@@ -461,10 +461,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     const ObfuscatedImage obfuscated = impl.query_obfuscator->apply(query.image, {impl.models_dir, query.seed, query.name});
     query_labels = obfuscated.labels;
     // A client sends the image encoded; lossy encodings change what the server sees.
-    const ImageFormat format = obfuscated.two_valued ? ImageFormat::bilevel_png
-                               : obfuscated.labels.empty() ? ImageFormat::jpg
-                                                           : ImageFormat::png;
-    result.obfuscated_query = decode_image(encode_image(obfuscated.image, format), {}, query.name);
+    result.obfuscated_query = decode_image(encode_image(obfuscated.image, auto_image_format(obfuscated)), {}, query.name);
   }
   result.timings.obfuscate_ms = clock.lap_ms();
 

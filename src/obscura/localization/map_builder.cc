@@ -56,10 +56,7 @@ ImageFormat storage_format(const std::string& requested, const ObfuscationScheme
     }
     return format;
   }
-  if (image.two_valued) return ImageFormat::bilevel_png;
-  // Flat colour regions (segment masks, label renderings) would smear under JPEG.
-  if (!image.labels.empty()) return ImageFormat::png;
-  return ImageFormat::jpg;
+  return auto_image_format(image);
 }
 
 // Trains retrieval on the staged local features and stores the vocabulary and the

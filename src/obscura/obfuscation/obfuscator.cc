@@ -100,4 +100,10 @@ cv::Mat to_bgr(const cv::Mat& image) {
   }
 }
 
+ImageFormat auto_image_format(const ObfuscatedImage& image) {
+  if (image.two_valued) return ImageFormat::bilevel_png;
+  if (!image.labels.empty()) return ImageFormat::png;
+  return ImageFormat::jpg;
+}
+
 }  // namespace obscura

@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "obscura/io/image_codec.h"
 #include "obscura/obfuscation/scheme.h"
 
 namespace obscura {
@@ -29,6 +30,12 @@ struct ObfuscatedImage {
   cv::Mat mask;
   bool two_valued = false;  // image is CV_8UC1 with every pixel 0 or 255
 };
+
+// How an obfuscated image is stored and sent unless a format is asked for: one bit per
+// pixel for two-valued images, lossless PNG for segment colourings (JPEG would smear
+// segment edges), JPEG otherwise. Maps, queries and measurements all use it, so what a
+// server sees is what `obscura obfuscate --format auto` writes.
+ImageFormat auto_image_format(const ObfuscatedImage& image);
 
 // One obfuscation method with fixed parameters. apply() is const and safe to call from
 // several threads at once on one instance (learned models are pooled, one network per

@@ -22,14 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// What `obscura obfuscate --format auto` stores: one bit per pixel for two-valued images,
-// lossless PNG for segment colours, JPEG otherwise.
-ImageFormat storage_format(const ObfuscatedImage& result) {
-  if (result.two_valued) return ImageFormat::bilevel_png;
-  if (!result.labels.empty()) return ImageFormat::png;
-  return ImageFormat::jpg;
-}
-
 // The scheme without parameters that only say where data live (label folders), so the
 // name shows how images were obfuscated and stays the same wherever the data are.
 std::string display_name(const ObfuscationScheme& given) {
@@ -257,7 +249,7 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
       const std::vector<Detection> original_objects = detector.detect(worded.image);
       for (size_t s = 0; s < report.schemes.size(); ++s) {
         const ObfuscatedImage obfuscated = obfuscators[s]->apply(worded.image, context);
-        const std::string bytes = encode_image(obfuscated.image, storage_format(obfuscated));
+        const std::string bytes = encode_image(obfuscated.image, auto_image_format(obfuscated));
         const cv::Mat received = decode_image(bytes, {}, input.name);
         PrivacyMeasurement& m = report.measurements[i][s];
         m.bits_per_pixel = 8.0 * bytes.size() / (static_cast<double>(received.cols) * received.rows);

@@ -51,9 +51,7 @@ QueryEncoder::~QueryEncoder() = default;
 EncodedQuery QueryEncoder::encode(const cv::Mat& original, const std::string& name, uint64_t seed) const {
   const ObfuscatedImage obfuscated = impl_->obfuscator->apply(original, {impl_->models_dir, seed, name});
   EncodedQuery query;
-  query.format = obfuscated.two_valued ? ImageFormat::bilevel_png
-                 : obfuscated.labels.empty() ? ImageFormat::jpg
-                                             : ImageFormat::png;
+  query.format = auto_image_format(obfuscated);
   query.image = encode_image(obfuscated.image, query.format);
   if (impl_->vocabulary) {
     query.global_descriptor = vlad_encode(*impl_->vocabulary, impl_->retrieval_extractor->extract(original));
