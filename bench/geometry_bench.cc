@@ -1,8 +1,12 @@
 // Minimal solvers and LO-RANSAC estimators on synthetic data. Each benchmark cycles
 // through pre-generated random instances so that no timing includes data generation.
+// BM_OpenCV* run OpenCV's solvers on the same instances: a baseline measured in the same
+// process, since absolute figures depend on the machine.
 #include <benchmark/benchmark.h>
 
 #include <vector>
+
+#include <opencv2/calib3d.hpp>
 
 #include "obscura/estimators/absolute_pose.h"
 #include "obscura/estimators/semi_generalized_pose.h"
@@ -70,6 +74,33 @@ void BM_RelativePose5pt(benchmark::State& state) {
 }
 BENCHMARK(BM_RelativePose5pt);
 
+// cv::findEssentialMat on exactly five points runs its five-point kernel once (no RANSAC
+// loop) and returns every solution stacked; image points are the bearings in normalised
+// coordinates (K = I).
+void BM_OpenCV_Essential5pt(benchmark::State& state) {
+  const std::vector<RelativeInstance> instances = relative_instances();
+  std::vector<std::array<cv::Point2d, 5>> p1(kInstances), p2(kInstances);
+  for (int k = 0; k < kInstances; ++k) {
+    for (int i = 0; i < 5; ++i) {
+      const Eigen::Vector3d& a = instances[k].x1[i];
+      const Eigen::Vector3d& b = instances[k].x2[i];
+      p1[k][i] = cv::Point2d(a.x() / a.z(), a.y() / a.z());
+      p2[k][i] = cv::Point2d(b.x() / b.z(), b.y() / b.z());
+    }
+  }
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
+  size_t k = 0, solutions = 0;
+  for (auto _ : state) {
+    const size_t i = k++ % kInstances;
+    const cv::Mat E = cv::findEssentialMat(cv::Mat(5, 1, CV_64FC2, p1[i].data()), cv::Mat(5, 1, CV_64FC2, p2[i].data()), K,
+                                           cv::RANSAC, 0.999, 1e-3);
+    solutions += E.rows / 3;
+    benchmark::DoNotOptimize(E.data);
+  }
+  state.counters["solutions"] = benchmark::Counter(static_cast<double>(solutions) / k);
+}
+BENCHMARK(BM_OpenCV_Essential5pt);
+
 void BM_E5p1(benchmark::State& state) {
   Random random(2);
   std::vector<E5p1Sample> samples(kInstances);
@@ -99,13 +130,14 @@ void BM_E5p1(benchmark::State& state) {
 }
 BENCHMARK(BM_E5p1);
 
-void BM_P3P(benchmark::State& state) {
+struct AbsoluteInstance {
+  std::array<Eigen::Vector3d, 3> bearings, points;
+};
+
+std::vector<AbsoluteInstance> absolute_instances() {
   Random random(3);
-  struct Instance {
-    std::array<Eigen::Vector3d, 3> bearings, points;
-  };
-  std::vector<Instance> instances(kInstances);
-  for (Instance& instance : instances) {
+  std::vector<AbsoluteInstance> instances(kInstances);
+  for (AbsoluteInstance& instance : instances) {
     const PoseMatrix world_from_camera = PoseMatrix(random_rotation(random), Eigen::Vector3d(random.normal(), random.normal(), random.normal())).inverse();
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d X = random_point_in_view(random);
@@ -113,14 +145,48 @@ void BM_P3P(benchmark::State& state) {
       instance.points[i] = world_from_camera * X;
     }
   }
+  return instances;
+}
+
+void BM_P3P(benchmark::State& state) {
+  const std::vector<AbsoluteInstance> instances = absolute_instances();
   std::array<PoseMatrix, 4> poses;
   size_t k = 0;
   for (auto _ : state) {
-    const Instance& instance = instances[k++ % kInstances];
+    const AbsoluteInstance& instance = instances[k++ % kInstances];
     benchmark::DoNotOptimize(p3p(instance.bearings, instance.points, &poses));
   }
 }
 BENCHMARK(BM_P3P);
+
+// cv::solveP3P on the same instances, normalised image points (K = I, no distortion);
+// state.range(0) is the method: SOLVEPNP_P3P (Gao et al.) or SOLVEPNP_AP3P (Ke and
+// Roumeliotis).
+void BM_OpenCV_P3P(benchmark::State& state) {
+  const std::vector<AbsoluteInstance> instances = absolute_instances();
+  std::vector<std::array<cv::Point3d, 3>> object(kInstances);
+  std::vector<std::array<cv::Point2d, 3>> image(kInstances);
+  for (int k = 0; k < kInstances; ++k) {
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d& X = instances[k].points[i];
+      const Eigen::Vector3d& y = instances[k].bearings[i];
+      object[k][i] = cv::Point3d(X.x(), X.y(), X.z());
+      image[k][i] = cv::Point2d(y.x() / y.z(), y.y() / y.z());
+    }
+  }
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
+  const int method = static_cast<int>(state.range(0));
+  std::vector<cv::Mat> rvecs, tvecs;
+  size_t k = 0, solutions = 0;
+  for (auto _ : state) {
+    const size_t i = k++ % kInstances;
+    solutions += cv::solveP3P(cv::Mat(3, 1, CV_64FC3, object[i].data()), cv::Mat(3, 1, CV_64FC2, image[i].data()), K,
+                              cv::noArray(), rvecs, tvecs, method);
+    benchmark::DoNotOptimize(rvecs.data());
+  }
+  state.counters["solutions"] = benchmark::Counter(static_cast<double>(solutions) / k);
+}
+BENCHMARK(BM_OpenCV_P3P)->Arg(cv::SOLVEPNP_P3P)->Arg(cv::SOLVEPNP_AP3P);
 
 // A camera at ~11 m from a 10 x 4 x 4 m box of points, 1000 x 800 px, f = 800.
 const Camera kCamera(CameraModel::kPinhole, 1000, 800, {800, 800, 500, 400});

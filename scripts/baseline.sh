@@ -6,7 +6,8 @@
 #
 # Environment: OBSCURA_BIN (default ./build/obscura), OBSCURA_DATA (default ../shared/data),
 # OBSCURA_OUT (default out/baseline), OBSCURA_JOBS (default 1), OBSCURA_METHODS (space-
-# separated labels of the table below to run, default all). A run whose metrics.json exists is
+# separated labels of the table below to run, default all), OBSCURA_TABLE_ONLY=1 (only rebuild
+# the table from the runs present). A run whose metrics.json exists is
 # not repeated, so the script resumes after an interruption; the table is rebuilt from every
 # metrics.json found. Outputs: OUT/SCENE/LABEL/SOLVER/{metrics.json,report.html,...},
 # OUT/table.md.
@@ -50,6 +51,7 @@ selected() {  # label
 }
 
 for scene in "${scenes[@]}"; do
+  [ "${OBSCURA_TABLE_ONLY:-0}" = 1 ] && break
   root="$data/strecha/$scene"
   if [ ! -d "$root/images" ] || [ ! -d "$root/sparse" ]; then
     echo "baseline: no scene at $root (set OBSCURA_DATA to the folder holding strecha/$scene)" >&2
@@ -89,9 +91,9 @@ done
       for solver in "${solvers[@]}"; do
         metrics="$out/$scene/$label/$solver/metrics.json"
         [ -f "$metrics" ] || continue
-        jq -r --arg scene "$scene" --arg label "$label" --arg solver "$solver" '
+        jq -r --arg scene "$scene" --arg method "$label" --arg solver "$solver" '
           def num(d): if . == null then "inf" else (. * pow(10; d) | round / pow(10; d) | tostring) end;
-          [$scene, $label, $solver, "\(.localized)/\(.queries)",
+          [$scene, $method, $solver, "\(.localized)/\(.queries)",
            (.recall["0.05m_1deg"] | num(3)), (.recall["0.25m_2deg"] | num(3)), (.recall["1m_5deg"] | num(3)),
            (.median_position_error_m | num(3)), (.median_orientation_error_deg | num(2)),
            ([.per_query[].time_ms] | add / length | round | tostring)]

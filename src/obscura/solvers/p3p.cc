@@ -3,31 +3,23 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
-#include <Eigen/LU>
 
 #include "obscura/solvers/univariate.h"
 
 namespace obscura {
 namespace {
 
-// Sum over entries of cof(A) ∘ B, i.e. tr(adj(A) B): the mixed terms of det(A + γ B).
-double cofactor_dot(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  Eigen::Matrix3d cofactor;
-  cofactor.row(0) = A.row(1).cross(A.row(2));
-  cofactor.row(1) = A.row(2).cross(A.row(0));
-  cofactor.row(2) = A.row(0).cross(A.row(1));
-  return cofactor.cwiseProduct(B).sum();
-}
-
-// A unit vector spanning the null space of a rank-2 symmetric matrix.
-Eigen::Vector3d null_vector(const Eigen::Matrix3d& M) {
-  const Eigen::Vector3d c01 = M.row(0).cross(M.row(1));
-  const Eigen::Vector3d c02 = M.row(0).cross(M.row(2));
-  const Eigen::Vector3d c12 = M.row(1).cross(M.row(2));
-  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
-  if (n01 >= n02 && n01 >= n12) return c01 / std::sqrt(n01);
-  if (n02 >= n12) return c02 / std::sqrt(n02);
-  return c12 / std::sqrt(n12);
+// The cofactor matrix of a symmetric matrix (itself symmetric): det(A) = A.row(0) ·
+// cof.row(0), and tr(cof(A) B) is the mixed term of det(A + γ B).
+Eigen::Matrix3d symmetric_cofactor(const Eigen::Matrix3d& A) {
+  Eigen::Matrix3d c;
+  c(0, 0) = A(1, 1) * A(2, 2) - A(1, 2) * A(1, 2);
+  c(1, 1) = A(0, 0) * A(2, 2) - A(0, 2) * A(0, 2);
+  c(2, 2) = A(0, 0) * A(1, 1) - A(0, 1) * A(0, 1);
+  c(0, 1) = c(1, 0) = A(0, 2) * A(1, 2) - A(0, 1) * A(2, 2);
+  c(0, 2) = c(2, 0) = A(0, 1) * A(1, 2) - A(0, 2) * A(1, 1);
+  c(1, 2) = c(2, 1) = A(0, 1) * A(0, 2) - A(0, 0) * A(1, 2);
+  return c;
 }
 
 }  // namespace
@@ -39,14 +31,16 @@ int p3p(const std::array<Eigen::Vector3d, 3>& y, const std::array<Eigen::Vector3
   const Eigen::Vector3d d12 = x[0] - x[1], d13 = x[0] - x[2];
   const double a12 = d12.squaredNorm(), a13 = d13.squaredNorm(), a23 = (x[1] - x[2]).squaredNorm();
 
-  // World side of the pose recovery, and the collinearity test it implies.
-  Eigen::Matrix3d X;
-  X.col(0) = d12;
-  X.col(1) = d13;
-  X.col(2) = d12.cross(d13);
-  const double det_X = X.determinant();
-  if (!(std::abs(det_X) > 1e-10 * a12 * a13)) return 0;  // det = |d12 × d13|², so this is sin² of their angle
-  const Eigen::Matrix3d X_inverse = X.inverse();
+  // World side of the pose recovery, X = [d12, d13, n] with n = d12 × d13, inverted in
+  // closed form: det X = |n|², rows of X⁻¹ are d13 × n, n × d12 and n over it. The test on
+  // |n|² / (a12 a13) = sin² of the angle between d12 and d13 rejects collinear points.
+  const Eigen::Vector3d n = d12.cross(d13);
+  const double det_X = n.squaredNorm();
+  if (!(det_X > 1e-10 * a12 * a13)) return 0;
+  Eigen::Matrix3d X_inverse;
+  X_inverse.row(0) = d13.cross(n) / det_X;
+  X_inverse.row(1) = n.cross(d12) / det_X;
+  X_inverse.row(2) = n / det_X;
 
   // Two homogeneous conics Λᵀ D Λ = 0 with the same real solutions:
   // D1 = a23 M12 - a12 M23 and D2 = a23 M13 - a13 M23.
@@ -57,8 +51,10 @@ int p3p(const std::array<Eigen::Vector3d, 3>& y, const std::array<Eigen::Vector3
   // A degenerate member D0 = D1 + γ D2 of the pencil: det(D0) = 0 is a cubic in γ. Each
   // real root gives a line pair through all (real) solutions; take the one whose pair of
   // lines is best conditioned (nonzero eigenvalues largest and of opposite sign).
+  const Eigen::Matrix3d C1 = symmetric_cofactor(D1), C2 = symmetric_cofactor(D2);
   double gammas[3];
-  const int num_gammas = solve_cubic_real(D2.determinant(), cofactor_dot(D2, D1), cofactor_dot(D1, D2), D1.determinant(), gammas);
+  const int num_gammas = solve_cubic_real(D2.row(0).dot(C2.row(0)), C2.cwiseProduct(D1).sum(), C1.cwiseProduct(D2).sum(),
+                                          D1.row(0).dot(C1.row(0)), gammas);
   double gamma = 0, best_quality = 0;
   for (int i = 0; i < num_gammas; ++i) {
     const Eigen::Matrix3d D0 = D1 + gammas[i] * D2;
@@ -73,15 +69,25 @@ int p3p(const std::array<Eigen::Vector3d, 3>& y, const std::array<Eigen::Vector3
   if (!(best_quality > 1e-12)) return 0;
   const Eigen::Matrix3d D0 = D1 + gamma * D2;
 
-  // D0 = σ1 e1 e1ᵀ + σ2 e2 e2ᵀ with σ1 σ2 < 0, |σ1| >= |σ2|.
+  // D0 = σ1 e1 e1ᵀ + σ2 e2 e2ᵀ with σ1 σ2 < 0, |σ1| >= |σ2|. Its principal minors are
+  // σ1 σ2 e3ᵢ², the diagonal of adj(D0) = σ1 σ2 e3 e3ᵀ: the column of the adjugate with
+  // the largest one (a cross product of two rows) spans the null space best.
   const double trace = D0.trace();
-  const double minors = D0(0, 0) * D0(1, 1) - D0(0, 1) * D0(0, 1) + D0(0, 0) * D0(2, 2) - D0(0, 2) * D0(0, 2) +
-                        D0(1, 1) * D0(2, 2) - D0(1, 2) * D0(1, 2);
+  const Eigen::Vector3d principal_minors(D0(1, 1) * D0(2, 2) - D0(1, 2) * D0(1, 2), D0(0, 0) * D0(2, 2) - D0(0, 2) * D0(0, 2),
+                                         D0(0, 0) * D0(1, 1) - D0(0, 1) * D0(0, 1));
+  const double minors = principal_minors.sum();
   const double root = std::sqrt(trace * trace - 4 * minors);
   double sigma1 = 0.5 * (trace + root), sigma2 = 0.5 * (trace - root);
   if (std::abs(sigma2) > std::abs(sigma1)) std::swap(sigma1, sigma2);
-  const Eigen::Vector3d e3 = null_vector(D0);
-  const Eigen::Vector3d e1 = null_vector(D0 - sigma1 * Eigen::Matrix3d::Identity());
+  int k;
+  principal_minors.cwiseAbs().maxCoeff(&k);
+  const Eigen::Vector3d e3 = D0.row((k + 1) % 3).cross(D0.row((k + 2) % 3)).normalized();
+  // D0 - σ2 (I - e3 e3ᵀ) = (σ1 - σ2) e1 e1ᵀ: its column with the largest diagonal entry
+  // (in magnitude: σ1 may be the negative one) is e1 scaled.
+  const Eigen::Matrix3d rank_one = D0 - sigma2 * (Eigen::Matrix3d::Identity() - e3 * e3.transpose());
+  int j;
+  rank_one.diagonal().cwiseAbs().maxCoeff(&j);
+  const Eigen::Vector3d e1 = rank_one.col(j).normalized();
   const Eigen::Vector3d e2 = e3.cross(e1);
   const double s = std::sqrt(-sigma2 / sigma1);
 
@@ -117,11 +123,15 @@ int p3p(const std::array<Eigen::Vector3d, 3>& y, const std::array<Eigen::Vector3
                                        l1 * l1 + l3 * l3 - 2 * b13 * l1 * l3 - a13,
                                        l2 * l2 + l3 * l3 - 2 * b23 * l2 * l3 - a23);
         if (residual.cwiseAbs().maxCoeff() <= 1e-15 * a_sum) break;
-        Eigen::Matrix3d J;
-        J << l1 - b12 * l2, l2 - b12 * l1, 0, l1 - b13 * l3, 0, l3 - b13 * l1, 0, l2 - b23 * l3, l3 - b23 * l2;
-        const double det_J = J.determinant();
+        // Half the Jacobian, [j00 j01 0; j10 0 j12; 0 j21 j22]: solved by its adjugate.
+        const double j00 = l1 - b12 * l2, j01 = l2 - b12 * l1, j10 = l1 - b13 * l3, j12 = l3 - b13 * l1,
+                     j21 = l2 - b23 * l3, j22 = l3 - b23 * l2;
+        const double det_J = -j00 * j12 * j21 - j01 * j10 * j22;
         if (!(std::abs(det_J) > 0)) break;
-        lambda -= 0.5 * (J.inverse() * residual);
+        const double step = 0.5 / det_J;
+        lambda[0] -= step * (-j12 * j21 * residual[0] - j01 * j22 * residual[1] + j01 * j12 * residual[2]);
+        lambda[1] -= step * (-j10 * j22 * residual[0] + j00 * j22 * residual[1] - j00 * j12 * residual[2]);
+        lambda[2] -= step * (j10 * j21 * residual[0] - j00 * j21 * residual[1] - j01 * j10 * residual[2]);
       }
       if (!(lambda.minCoeff() > 0)) continue;
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace obscura {
 
@@ -26,29 +25,35 @@ int solve_cubic_real(double a, double b, double c, double d, double roots[3]) {
   if (!(scale > 0)) return 0;
   if (std::abs(a) <= 1e-12 * scale) return solve_quadratic_real(b, c, d, roots);
   // x = s - b/3 turns x³ + B x² + C x + D into the depressed s³ + p s + q.
-  const double B = b / a, C = c / a, D = d / a;
-  const double shift = B / 3;
+  const double inverse_a = 1 / a;
+  const double B = b * inverse_a, C = c * inverse_a, D = d * inverse_a;
+  const double shift = B * (1.0 / 3);
   const double p = C - B * shift;
   const double q = 2 * shift * shift * shift - C * shift + D;
-  const double half_q = 0.5 * q, third_p = p / 3;
+  const double half_q = 0.5 * q, third_p = p * (1.0 / 3);
   const double discriminant = half_q * half_q + third_p * third_p * third_p;
   int n;
   if (discriminant > 0) {
+    // Cardano, s = u + v with u v = -p/3: one cube root, taken on the side of -q/2 where
+    // adding the square root does not cancel.
     const double root = std::sqrt(discriminant);
-    roots[0] = std::cbrt(-half_q + root) + std::cbrt(-half_q - root) - shift;
+    const double u = std::cbrt(-half_q - std::copysign(root, half_q));
+    roots[0] = u - third_p / u - shift;
     n = 1;
   } else if (third_p == 0) {
     roots[0] = -shift;
     n = 1;
   } else {
-    // Three real roots: Viète's trigonometric form.
+    // Three real roots: the largest, s1 = 2 r cos(θ/3) in Viète's trigonometric form, then
+    // the other two from s² + s1 s + (s1² + p) = 0, which saves two cosines.
     const double r = std::sqrt(-third_p);
     const double cosine = std::clamp(-half_q / (r * r * r), -1.0, 1.0);
-    const double angle = std::acos(cosine) / 3;
-    constexpr double kThird = 2 * std::numbers::pi / 3;
-    roots[0] = 2 * r * std::cos(angle) - shift;
-    roots[1] = 2 * r * std::cos(angle - kThird) - shift;
-    roots[2] = 2 * r * std::cos(angle + kThird) - shift;
+    const double s1 = 2 * r * std::cos(std::acos(cosine) / 3);
+    const double s2 = -0.5 * (s1 + std::sqrt(std::max(0.0, -3 * s1 * s1 - 4 * p)));  // s1 >= r > 0: no cancellation, s2 < 0
+    const double product = s1 * s1 + p;
+    roots[0] = s1 - shift;
+    roots[1] = s2 - shift;
+    roots[2] = product / s2 - shift;
     n = 3;
   }
   for (int i = 0; i < n; ++i) {
