@@ -71,7 +71,9 @@ inline void add_product(const Quadratic& a, const Linear& b, Cubic* out) {
 // basis keeps the hidden-variable polynomial far better conditioned than one read off
 // an elimination.
 bool null_space(double A[9][5], std::array<std::array<double, 9>, 4>* basis) {
-  double v[5][9];
+  // Reflector k is zero above row k; stored over all nine rows so that every loop below
+  // has a fixed trip count.
+  double v[5][9] = {};
   double beta[5];
   for (int k = 0; k < 5; ++k) {
     double norm2 = 0;
@@ -81,27 +83,31 @@ bool null_space(double A[9][5], std::array<std::array<double, 9>, 4>* basis) {
     for (int i = k; i < 9; ++i) v[k][i] = A[i][k];
     v[k][k] -= alpha;
     double v_norm2 = 0;
-    for (int i = k; i < 9; ++i) v_norm2 += v[k][i] * v[k][i];
+    for (int i = 0; i < 9; ++i) v_norm2 += v[k][i] * v[k][i];
     beta[k] = 2.0 / v_norm2;
     // Reflect the remaining columns: A <- (I - beta v vᵀ) A.
     for (int j = k + 1; j < 5; ++j) {
       double d = 0;
-      for (int i = k; i < 9; ++i) d += v[k][i] * A[i][j];
+      for (int i = 0; i < 9; ++i) d += v[k][i] * A[i][j];
       d *= beta[k];
-      for (int i = k; i < 9; ++i) A[i][j] -= d * v[k][i];
+      for (int i = 0; i < 9; ++i) A[i][j] -= d * v[k][i];
     }
   }
-  // Q e_j = H_0 H_1 ... H_4 e_j for j = 5..8.
-  for (int f = 0; f < 4; ++f) {
-    std::array<double, 9>& q = (*basis)[f];
-    q.fill(0);
-    q[5 + f] = 1;
-    for (int k = 4; k >= 0; --k) {
-      double d = 0;
-      for (int i = k; i < 9; ++i) d += v[k][i] * q[i];
-      d *= beta[k];
-      for (int i = k; i < 9; ++i) q[i] -= d * v[k][i];
+  // Q e_j = H_0 H_1 ... H_4 e_j for j = 5..8, the four columns at once.
+  double q[9][4] = {};
+  for (int f = 0; f < 4; ++f) q[5 + f][f] = 1;
+  for (int k = 4; k >= 0; --k) {
+    double d[4] = {};
+    for (int i = 0; i < 9; ++i) {
+      for (int f = 0; f < 4; ++f) d[f] += v[k][i] * q[i][f];
     }
+    for (int f = 0; f < 4; ++f) d[f] *= beta[k];
+    for (int i = 0; i < 9; ++i) {
+      for (int f = 0; f < 4; ++f) q[i][f] -= d[f] * v[k][i];
+    }
+  }
+  for (int f = 0; f < 4; ++f) {
+    for (int i = 0; i < 9; ++i) (*basis)[f][i] = q[i][f];
   }
   return true;
 }
