@@ -171,15 +171,16 @@ bool eliminate(double A[10][20]) {
       if (std::abs(A[r][c]) > std::abs(A[pivot][c])) pivot = r;
     }
     if (!(std::abs(A[pivot][c]) > 1e-300)) return false;
+    // Whole rows, although columns left of c hold only eliminated (never read) values:
+    // fixed trip counts vectorise, which beats skipping them.
     if (pivot != c) {
-      for (int j = c; j < 20; ++j) std::swap(A[c][j], A[pivot][j]);
+      for (int j = 0; j < 20; ++j) std::swap(A[c][j], A[pivot][j]);
     }
     const double inverse = 1.0 / A[c][c];
-    for (int j = c; j < 20; ++j) A[c][j] *= inverse;
+    for (int j = 0; j < 20; ++j) A[c][j] *= inverse;
     for (int r = c + 1; r < 10; ++r) {
       const double factor = A[r][c];
-      if (factor == 0) continue;
-      for (int j = c; j < 20; ++j) A[r][j] -= factor * A[c][j];
+      for (int j = 0; j < 20; ++j) A[r][j] -= factor * A[c][j];
     }
   }
   for (int c = 9; c > 4; --c) {

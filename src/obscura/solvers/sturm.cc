@@ -168,8 +168,9 @@ double polish_root(const SturmSequence& seq, const double* p, int n, double a, d
       previous_step = step;
       step = f / df;
       x -= step;
-      // Newton converges quadratically: after a step this small, x is exact to rounding.
-      if (std::abs(step) <= 1e-9 * scale) return x;
+      // Newton converges quadratically: after a step of 1e-7 the error is ~1e-14 relative,
+      // and one more evaluation would not change the 5-point solutions measurably.
+      if (std::abs(step) <= 1e-7 * scale) return x;
     }
     evaluate(x, &f, &df);
   }
