@@ -71,7 +71,9 @@ inline void add_product(const Quadratic& a, const Linear& b, Cubic* out) {
 // basis keeps the hidden-variable polynomial far better conditioned than one read off
 // an elimination.
 bool null_space(double A[9][5], std::array<std::array<double, 9>, 4>* basis) {
-  double v[5][9];
+  // Reflector k is zero above row k; stored over all nine rows so that every loop below
+  // has a fixed trip count.
+  double v[5][9] = {};
   double beta[5];
   for (int k = 0; k < 5; ++k) {
     double norm2 = 0;
@@ -81,27 +83,31 @@ bool null_space(double A[9][5], std::array<std::array<double, 9>, 4>* basis) {
     for (int i = k; i < 9; ++i) v[k][i] = A[i][k];
     v[k][k] -= alpha;
     double v_norm2 = 0;
-    for (int i = k; i < 9; ++i) v_norm2 += v[k][i] * v[k][i];
+    for (int i = 0; i < 9; ++i) v_norm2 += v[k][i] * v[k][i];
     beta[k] = 2.0 / v_norm2;
     // Reflect the remaining columns: A <- (I - beta v vᵀ) A.
     for (int j = k + 1; j < 5; ++j) {
       double d = 0;
-      for (int i = k; i < 9; ++i) d += v[k][i] * A[i][j];
+      for (int i = 0; i < 9; ++i) d += v[k][i] * A[i][j];
       d *= beta[k];
-      for (int i = k; i < 9; ++i) A[i][j] -= d * v[k][i];
+      for (int i = 0; i < 9; ++i) A[i][j] -= d * v[k][i];
     }
   }
-  // Q e_j = H_0 H_1 ... H_4 e_j for j = 5..8.
-  for (int f = 0; f < 4; ++f) {
-    std::array<double, 9>& q = (*basis)[f];
-    q.fill(0);
-    q[5 + f] = 1;
-    for (int k = 4; k >= 0; --k) {
-      double d = 0;
-      for (int i = k; i < 9; ++i) d += v[k][i] * q[i];
-      d *= beta[k];
-      for (int i = k; i < 9; ++i) q[i] -= d * v[k][i];
+  // Q e_j = H_0 H_1 ... H_4 e_j for j = 5..8, the four columns at once.
+  double q[9][4] = {};
+  for (int f = 0; f < 4; ++f) q[5 + f][f] = 1;
+  for (int k = 4; k >= 0; --k) {
+    double d[4] = {};
+    for (int i = 0; i < 9; ++i) {
+      for (int f = 0; f < 4; ++f) d[f] += v[k][i] * q[i][f];
     }
+    for (int f = 0; f < 4; ++f) d[f] *= beta[k];
+    for (int i = 0; i < 9; ++i) {
+      for (int f = 0; f < 4; ++f) q[i][f] -= d[f] * v[k][i];
+    }
+  }
+  for (int f = 0; f < 4; ++f) {
+    for (int i = 0; i < 9; ++i) (*basis)[f][i] = q[i][f];
   }
   return true;
 }
@@ -165,15 +171,16 @@ bool eliminate(double A[10][20]) {
       if (std::abs(A[r][c]) > std::abs(A[pivot][c])) pivot = r;
     }
     if (!(std::abs(A[pivot][c]) > 1e-300)) return false;
+    // Whole rows, although columns left of c hold only eliminated (never read) values:
+    // fixed trip counts vectorise, which beats skipping them.
     if (pivot != c) {
-      for (int j = c; j < 20; ++j) std::swap(A[c][j], A[pivot][j]);
+      for (int j = 0; j < 20; ++j) std::swap(A[c][j], A[pivot][j]);
     }
     const double inverse = 1.0 / A[c][c];
-    for (int j = c; j < 20; ++j) A[c][j] *= inverse;
+    for (int j = 0; j < 20; ++j) A[c][j] *= inverse;
     for (int r = c + 1; r < 10; ++r) {
       const double factor = A[r][c];
-      if (factor == 0) continue;
-      for (int j = c; j < 20; ++j) A[r][j] -= factor * A[c][j];
+      for (int j = 0; j < 20; ++j) A[r][j] -= factor * A[c][j];
     }
   }
   for (int c = 9; c > 4; --c) {
