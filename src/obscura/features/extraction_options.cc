@@ -13,6 +13,9 @@ ExtractionOptions ExtractionOptions::from_params(const Params& params,
   options.max_size = params.get_int("max_size", defaults.max_size);
   options.even_distribution = params.get_bool("even", defaults.even_distribution);
   options.distribution_cells = params.get_int("cells", defaults.distribution_cells);
+  options.rendering.mode = parse_binary_rendering(
+      params.get_string("render", binary_rendering_name(defaults.rendering.mode)));
+  options.rendering.range = params.get_double("render_range", defaults.rendering.range);
   options.check();
   return options;
 }
@@ -23,11 +26,17 @@ void ExtractionOptions::check() const {
   if (distribution_cells < 1 || distribution_cells > 1024) {
     fail("cells must be in 1..1024, got {}", distribution_cells);
   }
+  rendering.check();
 }
 
 std::string ExtractionOptions::to_string() const {
-  return fmt::format("cells={},even={},max_keypoints={},max_size={}", distribution_cells,
-                     even_distribution ? 1 : 0, max_keypoints, max_size);
+  std::string text = fmt::format("cells={},even={},max_keypoints={},max_size={}", distribution_cells,
+                                 even_distribution ? 1 : 0, max_keypoints, max_size);
+  // Signatures of maps built before rendering existed stay valid.
+  if (rendering.mode != BinaryRendering::kNone) {
+    text += fmt::format(",render={},render_range={}", binary_rendering_name(rendering.mode), rendering.range);
+  }
+  return text;
 }
 
 }  // namespace obscura

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "obscura/features/binary_rendering.h"
 #include "obscura/util/params.h"
 
 namespace obscura {
@@ -13,8 +14,9 @@ struct ExtractionOptions {
   int max_size = 1600;       // longer image side is scaled down to this first; 0: never
   bool even_distribution = false;  // spread the kept keypoints over the image
   int distribution_cells = 16;     // grid cells along the longer side for spreading
+  BinaryRenderingOptions rendering{};  // applied to the full-size grey image first
 
-  // Reads max_keypoints, max_size, even, cells from `params`, the rest from `defaults`.
+  // Reads max_keypoints, max_size, even, cells, render, render_range from `params`, the rest from `defaults`.
   static ExtractionOptions from_params(const Params& params, const ExtractionOptions& defaults);
   void check() const;
   // Canonical "max_keypoints=...,max_size=...,..." form, part of extractor signatures.

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <opencv2/features2d.hpp>
 
+#include "obscura/features/binary_rendering.h"
 #include "obscura/features/image_resizing.h"
 #include "obscura/features/keypoint_selection.h"
 #include "obscura/util/error.h"
@@ -117,7 +118,7 @@ std::string OpenCVExtractor::signature() const {
 }
 
 Features OpenCVExtractor::extract(const cv::Mat& image) const {
-  const cv::Mat gray = to_gray_8u(image, feature_name(feature_));
+  const cv::Mat gray = render_for_extraction(to_gray_8u(image, feature_name(feature_)), options_.common.rendering);
   const ResizedImage resized = resize_to_max_size(gray, options_.common.max_size);
   const ExtractionOptions& common = options_.common;
 

@@ -9,6 +9,7 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "obscura/features/binary_rendering.h"
 #include "obscura/features/image_resizing.h"
 #include "obscura/features/keypoint_selection.h"
 #include "obscura/util/atomic_file.h"
@@ -175,7 +176,7 @@ std::string XFeatExtractor::signature() const {
 }
 
 Features XFeatExtractor::extract(const cv::Mat& image) const {
-  const cv::Mat gray = to_gray_8u(image, "xfeat");
+  const cv::Mat gray = render_for_extraction(to_gray_8u(image, "xfeat"), options_.common.rendering);
 
   // The working image: scaled to fit one input, or to max_size for tiling.
   ResizedImage working;

@@ -1,0 +1,141 @@
+#include "obscura/localization/guided_matching.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <Eigen/Geometry>
+#include <opencv2/core/hal/hal.hpp>
+
+#include "obscura/util/error.h"
+
+namespace obscura {
+namespace {
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  return (Eigen::Matrix3d() << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0).finished();
+}
+
+// Undistorted normalized bearings (x, y, 1); nothing where a pixel cannot be undistorted.
+std::vector<std::optional<Eigen::Vector3d>> bearings(const Features& features, const Camera& camera) {
+  std::vector<std::optional<Eigen::Vector3d>> result;
+  result.reserve(features.size());
+  for (const Keypoint& keypoint : features.keypoints) {
+    const auto normalized = camera.pixel_to_normalized(Eigen::Vector2d(keypoint.x, keypoint.y));
+    result.push_back(normalized ? std::optional<Eigen::Vector3d>(normalized->homogeneous()) : std::nullopt);
+  }
+  return result;
+}
+
+// Descriptor distance: Euclidean for float rows, Hamming for binary ones.
+double descriptor_distance(const cv::Mat& a, int i, const cv::Mat& b, int j) {
+  if (a.type() == CV_8U) return cv::hal::normHamming(a.ptr<uchar>(i), b.ptr<uchar>(j), a.cols);
+  const float* x = a.ptr<float>(i);
+  const float* y = b.ptr<float>(j);
+  double sum = 0;
+  for (int k = 0; k < a.cols; ++k) {
+    const double d = x[k] - y[k];
+    sum += d * d;
+  }
+  return std::sqrt(sum);
+}
+
+// Both depths of the closest approach of the rays q (from the query centre) and r (from
+// the reference centre, both in the query frame) are positive.
+bool in_front_of_both(const Eigen::Vector3d& ray_q, const Eigen::Vector3d& center_r, const Eigen::Vector3d& ray_r) {
+  const double qq = ray_q.squaredNorm(), qr = ray_q.dot(ray_r), rr = ray_r.squaredNorm();
+  const double det = qq * rr - qr * qr;
+  if (!(det > 1e-15 * qq * rr)) return false;  // parallel rays meet nowhere in particular
+  const double u = (rr * ray_q.dot(center_r) - qr * ray_r.dot(center_r)) / det;
+  const double v = (qr * ray_q.dot(center_r) - qq * ray_r.dot(center_r)) / det;
+  return u > 0 && v > 0;
+}
+
+}  // namespace
+
+void GuidedMatchingOptions::check() const {
+  if (!(max_epipolar_distance_px > 0)) {
+    fail("guided matching max_epipolar_distance_px: expected > 0, got {}", max_epipolar_distance_px);
+  }
+  if (!(ratio > 0 && ratio <= 1)) fail("guided matching ratio: expected in (0, 1], got {}", ratio);
+}
+
+std::vector<Match> match_along_epipolar_lines(const Features& query, const Camera& query_camera,
+                                              const Rigid3d& query_from_world, const Features& reference,
+                                              const Camera& reference_camera, const Rigid3d& reference_from_world,
+                                              const GuidedMatchingOptions& options) {
+  options.check();
+  if (query.size() == 0 || reference.size() == 0) return {};
+  if (query.descriptors.type() != reference.descriptors.type() || query.descriptors.cols != reference.descriptors.cols) {
+    fail("guided matching: query and reference descriptors differ in type or length");
+  }
+  const Rigid3d query_from_reference = query_from_world * reference_from_world.inverse();
+  const Eigen::Matrix3d R = query_from_reference.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = query_from_reference.translation;
+  const Eigen::Matrix3d E = skew(t) * R;  // x_qᵀ E x_r = 0
+  const Eigen::Vector3d reference_center = -R.transpose() * t;  // in the reference frame
+  const double fx = reference_camera.focal_x(), fy = reference_camera.focal_y();
+
+  const auto query_bearings = bearings(query, query_camera);
+  const auto reference_bearings = bearings(reference, reference_camera);
+  // Reference bearings in the query's frame, for the cheirality test.
+  std::vector<Eigen::Vector3d> reference_rays(reference.size(), Eigen::Vector3d::Zero());
+  for (size_t j = 0; j < reference.size(); ++j) {
+    if (reference_bearings[j]) reference_rays[j] = R * *reference_bearings[j];
+  }
+  const Eigen::Vector3d center_r_in_query = t;  // reference centre seen from the query: R·0 + t
+
+  // Best query keypoint per reference keypoint, for the mutual check.
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  struct Candidate {
+    int reference = -1;
+    double d1 = kInfinity, d2 = kInfinity;
+  };
+  std::vector<Candidate> best(query.size());
+  std::vector<double> reference_best(reference.size(), kInfinity);
+  std::vector<int> reference_best_query(reference.size(), -1);
+  (void)reference_center;
+  for (size_t i = 0; i < query.size(); ++i) {
+    if (!query_bearings[i]) continue;
+    const Eigen::Vector3d line = E.transpose() * *query_bearings[i];  // in reference normalized coordinates
+    const double norm = std::hypot(line.x() / fx, line.y() / fy);
+    if (!(norm > 0)) continue;
+    const double max_residual = options.max_epipolar_distance_px * norm;
+    Candidate& candidate = best[i];
+    for (size_t j = 0; j < reference.size(); ++j) {
+      if (!reference_bearings[j]) continue;
+      if (std::abs(line.dot(*reference_bearings[j])) > max_residual) continue;
+      if (!in_front_of_both(*query_bearings[i], center_r_in_query, reference_rays[j])) continue;
+      const double d = descriptor_distance(query.descriptors, static_cast<int>(i), reference.descriptors,
+                                           static_cast<int>(j));
+      if (d < candidate.d1) {
+        candidate.d2 = candidate.d1;
+        candidate.d1 = d;
+        candidate.reference = static_cast<int>(j);
+      } else if (d < candidate.d2) {
+        candidate.d2 = d;
+      }
+      if (d < reference_best[j]) {
+        reference_best[j] = d;
+        reference_best_query[j] = static_cast<int>(i);
+      }
+    }
+  }
+
+  std::vector<Match> matches;
+  for (size_t i = 0; i < query.size(); ++i) {
+    const Candidate& candidate = best[i];
+    if (candidate.reference < 0) continue;
+    if (reference_best_query[candidate.reference] != static_cast<int>(i)) continue;
+    if (!(candidate.d1 < options.ratio * candidate.d2)) continue;
+    const float confidence =
+        std::isfinite(candidate.d2) && candidate.d2 > 0 ? static_cast<float>(1 - candidate.d1 / candidate.d2) : 1.0f;
+    matches.push_back({static_cast<int>(i), candidate.reference, confidence});
+  }
+  std::stable_sort(matches.begin(), matches.end(),
+                   [](const Match& a, const Match& b) { return a.confidence > b.confidence; });
+  return matches;
+}
+
+}  // namespace obscura
