@@ -19,6 +19,14 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
   command->add_option("--min-triangulation-angle", o.min_triangulation_angle_deg, "LT: smallest ray angle (deg)")
       ->capture_default_str();
   command->add_option("--min-inliers", o.min_inliers, "Fewer inliers: not localized")->capture_default_str();
+  command->add_option("--guided-rounds", o.guided_rounds,
+                      "Rounds of matching again along the epipolar lines of the pose found, then re-estimating")
+      ->capture_default_str();
+  command->add_option("--guided-max-epipolar-distance", o.guided_max_epipolar_distance_px,
+                      "Guided matching: band around each epipolar line (reference px)")
+      ->capture_default_str();
+  command->add_option("--guided-ratio", o.guided_ratio, "Guided matching: ratio test among the candidates on a line")
+      ->capture_default_str();
   command->add_option("--ransac-seed", o.seed, "Seed of the RANSAC sampler")->capture_default_str();
 }
 

@@ -74,7 +74,6 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
   const Eigen::Matrix3d R = query_from_reference.rotation.toRotationMatrix();
   const Eigen::Vector3d t = query_from_reference.translation;
   const Eigen::Matrix3d E = skew(t) * R;  // x_qᵀ E x_r = 0
-  const Eigen::Vector3d reference_center = -R.transpose() * t;  // in the reference frame
   const double fx = reference_camera.focal_x(), fy = reference_camera.focal_y();
 
   const auto query_bearings = bearings(query, query_camera);
@@ -95,7 +94,6 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
   std::vector<Candidate> best(query.size());
   std::vector<double> reference_best(reference.size(), kInfinity);
   std::vector<int> reference_best_query(reference.size(), -1);
-  (void)reference_center;
   for (size_t i = 0; i < query.size(); ++i) {
     if (!query_bearings[i]) continue;
     const Eigen::Vector3d line = E.transpose() * *query_bearings[i];  // in reference normalized coordinates

@@ -10,6 +10,7 @@
 #include "obscura/features/feature_cache.h"
 #include "obscura/features/matcher.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/localization/guided_matching.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/map_config.h"
 #include "obscura/localization/query_tracks.h"
@@ -81,6 +82,8 @@ void LocalizeOptions::check() const {
   if (!(min_triangulation_angle_deg >= 0)) fail("min_triangulation_angle must be >= 0");
   if (min_inliers < 3) fail("min_inliers must be at least 3");
   if (ransac_max_iterations < 1) fail("ransac_max_iterations must be at least 1");
+  if (guided_rounds < 0) fail("--guided-rounds must be >= 0, got {}", guided_rounds);
+  guided_matching().check();
 }
 
 nlohmann::json LocalizeOptions::to_json() const {
@@ -95,7 +98,10 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"max_triangulation_error_px", max_triangulation_error_px},
           {"min_inliers", min_inliers},
           {"seed", seed},
-          {"ransac_max_iterations", ransac_max_iterations}};
+          {"ransac_max_iterations", ransac_max_iterations},
+          {"guided_rounds", guided_rounds},
+          {"guided_max_epipolar_distance_px", guided_max_epipolar_distance_px},
+          {"guided_ratio", guided_ratio}};
 }
 
 nlohmann::json StageTimings::to_json() const {
@@ -147,6 +153,9 @@ struct Localizer::Impl {
 
   std::vector<Candidate> retrieve(const QueryInput& query, const cv::Mat& obfuscated, const LocalizeOptions& options,
                                   std::string* reason) const;
+  // Keeps the candidates with enough matches and estimates the pose from them.
+  void estimate(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
+                const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_e5p1(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                      const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
@@ -378,31 +387,59 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
 
   MatcherOptions matcher = impl.matcher;
   matcher.top_n = options.matches_per_pair;
-  std::vector<Candidate> usable;
   for (Candidate& candidate : candidates) {
     candidate.matches = match_features(features, impl.references[candidate.reference].features, matcher);
+  }
+  result.timings.match_ms = clock.lap_ms();
+  impl.estimate(query, candidates, features, options, &result);
+  result.timings.pose_ms = clock.lap_ms();
+
+  for (int round = 0; round < options.guided_rounds && result.localized; ++round) {
+    std::vector<Candidate> guided = candidates;
+    for (Candidate& candidate : guided) {
+      const LoadedReference& reference = impl.references[candidate.reference];
+      candidate.matches = match_along_epipolar_lines(features, query.camera, result.cam_from_world, reference.features,
+                                                     reference.camera, reference.cam_from_world,
+                                                     options.guided_matching());
+      keep_most_confident(candidate.matches, options.matches_per_pair);
+    }
+    result.timings.match_ms += clock.lap_ms();
+    LocalizationResult refined;
+    refined.obfuscated_query = result.obfuscated_query;
+    refined.timings = result.timings;
+    impl.estimate(query, guided, features, options, &refined);
+    refined.timings.pose_ms += clock.lap_ms();
+    // A failed round keeps the pose it started from.
+    if (!refined.localized) break;
+    result = std::move(refined);
+  }
+  result.timings.total_ms = clock.total_ms();
+  return result;
+}
+
+void Localizer::Impl::estimate(const QueryInput& query, const std::vector<Candidate>& candidates,
+                               const Features& features, const LocalizeOptions& options,
+                               LocalizationResult* result) const {
+  std::vector<Candidate> usable;
+  result->references.clear();
+  for (const Candidate& candidate : candidates) {
     ReferenceOutcome outcome;
-    outcome.name = impl.references[candidate.reference].name;
+    outcome.name = references[candidate.reference].name;
     outcome.retrieval_score = candidate.score;
     outcome.matches = static_cast<int>(candidate.matches.size());
     if (outcome.matches >= options.min_matches_per_reference) {
-      usable.push_back(std::move(candidate));
-      result.references.push_back(std::move(outcome));
+      usable.push_back(candidate);
+      result->references.push_back(std::move(outcome));
     }
   }
-  result.timings.match_ms = clock.lap_ms();
-
   if (usable.size() < 2) {
-    result.reason = fmt::format("too few references with at least {} matches: {} of {} retrieved",
-                                options.min_matches_per_reference, usable.size(), candidates.size());
+    result->reason = fmt::format("too few references with at least {} matches: {} of {} retrieved",
+                                 options.min_matches_per_reference, usable.size(), candidates.size());
   } else if (options.solver == PoseSolver::kE5p1) {
-    impl.estimate_e5p1(query, usable, features, options, &result);
+    estimate_e5p1(query, usable, features, options, result);
   } else {
-    impl.estimate_lt(query, usable, features, options, &result);
+    estimate_lt(query, usable, features, options, result);
   }
-  result.timings.pose_ms = clock.lap_ms();
-  result.timings.total_ms = clock.total_ms();
-  return result;
 }
 
 }  // namespace obscura

@@ -12,6 +12,7 @@
 
 #include "obscura/geometry/camera.h"
 #include "obscura/geometry/rigid3d.h"
+#include "obscura/localization/guided_matching.h"
 #include "obscura/localization/map_database.h"
 #include "obscura/obfuscation/scheme.h"
 
@@ -38,11 +39,17 @@ struct LocalizeOptions {
   double min_triangulation_angle_deg = 1.0;
   double max_triangulation_error_px = 4.0;
   int min_inliers = 12;           // fewer: "not localized"
+  // Rounds of guided matching: the pose found so far predicts each reference's epipolar
+  // lines, the query is matched again along them and the pose estimated again.
+  int guided_rounds = 0;
+  double guided_max_epipolar_distance_px = 4.0;  // band around each line, reference pixels
+  double guided_ratio = 0.9;                      // ratio test among the candidates on a line
   uint64_t seed = 0;
   int ransac_max_iterations = 10000;
 
   void check() const;
   nlohmann::json to_json() const;
+  GuidedMatchingOptions guided_matching() const { return {guided_max_epipolar_distance_px, guided_ratio}; }
 };
 
 // One reference used for a query.

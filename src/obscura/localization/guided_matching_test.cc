@@ -1,0 +1,108 @@
+#include "obscura/localization/guided_matching.h"
+
+#include <gtest/gtest.h>
+
+#include "obscura/geometry/synthetic.h"
+#include "obscura/util/error.h"
+#include "obscura/util/random.h"
+
+namespace obscura {
+namespace {
+
+// Two cameras 1 m apart looking at points 4-6 m away; each scene point gets a random
+// descriptor seen (with a little noise) in both images.
+struct TwoViewScene {
+  Camera camera{CameraModel::kPinhole, 640, 480, {500, 500, 320, 240}};
+  Rigid3d query_from_world, reference_from_world;
+  Features query, reference;
+  std::vector<int> truth;  // reference keypoint of each query keypoint
+};
+
+TwoViewScene make_scene(uint64_t seed, int num_points) {
+  Random random(seed);
+  TwoViewScene scene;
+  scene.query_from_world = look_at({0, 0, 0}, {0, 5, 0}).to_rigid();
+  scene.reference_from_world = look_at({1, 0, 0.2}, {0, 5, 0}).to_rigid();
+  scene.query.descriptors.create(0, 32, CV_32F);
+  scene.reference.descriptors.create(0, 32, CV_32F);
+  while (static_cast<int>(scene.truth.size()) < num_points) {
+    const Eigen::Vector3d point(4 * random.uniform() - 2, 4 + 2 * random.uniform(), 3 * random.uniform() - 1.5);
+    const Eigen::Vector3d in_query = scene.query_from_world * point;
+    const Eigen::Vector3d in_reference = scene.reference_from_world * point;
+    const Eigen::Vector2d p = scene.camera.project(in_query), q = scene.camera.project(in_reference);
+    if (p.x() < 0 || p.y() < 0 || p.x() > 640 || p.y() > 480 || q.x() < 0 || q.y() < 0 || q.x() > 640 || q.y() > 480) {
+      continue;
+    }
+    cv::Mat descriptor(1, 32, CV_32F), noisy(1, 32, CV_32F);
+    for (int k = 0; k < 32; ++k) {
+      descriptor.at<float>(k) = static_cast<float>(random.uniform());
+      noisy.at<float>(k) = descriptor.at<float>(k) + static_cast<float>(0.02 * (random.uniform() - 0.5));
+    }
+    scene.query.keypoints.push_back({static_cast<float>(p.x()), static_cast<float>(p.y())});
+    scene.reference.keypoints.push_back({static_cast<float>(q.x()), static_cast<float>(q.y())});
+    scene.query.descriptors.push_back(descriptor);
+    scene.reference.descriptors.push_back(noisy);
+    scene.truth.push_back(static_cast<int>(scene.truth.size()));
+  }
+  return scene;
+}
+
+std::vector<Match> guided(const TwoViewScene& scene, const Rigid3d& query_from_world,
+                          const GuidedMatchingOptions& options = {}) {
+  return match_along_epipolar_lines(scene.query, scene.camera, query_from_world, scene.reference, scene.camera,
+                                    scene.reference_from_world, options);
+}
+
+TEST(GuidedMatching, FindsTheTrueMatchesAlongTheLines) {
+  const TwoViewScene scene = make_scene(1, 200);
+  const std::vector<Match> matches = guided(scene, scene.query_from_world);
+  EXPECT_GE(matches.size(), 195u);
+  for (const Match& m : matches) EXPECT_EQ(m.reference, scene.truth[m.query]);
+  for (size_t i = 1; i < matches.size(); ++i) EXPECT_GE(matches[i - 1].confidence, matches[i].confidence);
+}
+
+TEST(GuidedMatching, IgnoresLookAlikesOffTheLine) {
+  // A copy of query keypoint 0's descriptor, 40 px from its epipolar line and closer in
+  // descriptor space than the true match: unguided matching would take it.
+  TwoViewScene scene = make_scene(2, 50);
+  const Keypoint& truth = scene.reference.keypoints[0];
+  scene.reference.keypoints.push_back({truth.x, truth.y + 40});
+  scene.reference.descriptors.push_back(scene.query.descriptors.row(0).clone());
+  const std::vector<Match> matches = guided(scene, scene.query_from_world);
+  bool found = false;
+  for (const Match& m : matches) {
+    EXPECT_NE(m.reference, 50);
+    found = found || (m.query == 0 && m.reference == 0);
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST(GuidedMatching, AmbiguousCandidatesOnTheLineFailTheRatioTest) {
+  // A second reference keypoint on query keypoint 0's line with its descriptor exactly:
+  // two equally good candidates.
+  TwoViewScene scene = make_scene(3, 50);
+  const Keypoint& truth = scene.reference.keypoints[0];
+  scene.reference.keypoints.push_back({truth.x + 0.5f, truth.y});
+  scene.reference.descriptors.push_back(scene.reference.descriptors.row(0).clone());
+  for (const Match& m : guided(scene, scene.query_from_world)) EXPECT_NE(m.query, 0);
+}
+
+TEST(GuidedMatching, AWrongPoseFindsFewMatches) {
+  const TwoViewScene scene = make_scene(4, 200);
+  Rigid3d wrong = scene.query_from_world;
+  wrong.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY())) * wrong.rotation;
+  EXPECT_LT(guided(scene, wrong).size(), 60u);
+}
+
+TEST(GuidedMatching, BadInputIsAnError) {
+  TwoViewScene scene = make_scene(5, 10);
+  EXPECT_THROW(guided(scene, scene.query_from_world, {0.0, 0.9}), Error);
+  EXPECT_THROW(guided(scene, scene.query_from_world, {4.0, 1.5}), Error);
+  scene.reference.descriptors = cv::Mat(10, 16, CV_32F, cv::Scalar(0));
+  EXPECT_THROW(guided(scene, scene.query_from_world), Error);
+  scene.query = Features{};
+  EXPECT_TRUE(guided(scene, scene.query_from_world).empty());
+}
+
+}  // namespace
+}  // namespace obscura
