@@ -19,6 +19,15 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
   command->add_option("--min-triangulation-angle", o.min_triangulation_angle_deg, "LT: smallest ray angle (deg)")
       ->capture_default_str();
   command->add_option("--min-inliers", o.min_inliers, "Fewer inliers: not localized")->capture_default_str();
+  command->add_option("--e5p1-min-track-agreement", o.e5p1_min_track_agreement,
+                      "E5+1: reject the pose when fewer than this share of the query points triangulated from the "
+                      "references reproject within --max-reprojection-error (0: no check)")
+      ->capture_default_str();
+  command->add_option("--e5p1-min-tracks", o.e5p1_min_tracks, "E5+1: fewer triangulated points: no track check")
+      ->capture_default_str();
+  command->add_option("--e5p1-track-refinement", o.e5p1_track_refinement,
+                      "E5+1: re-estimate the pose by P3P from the query points triangulated from its inlier matches")
+      ->capture_default_str();
   command->add_option("--guided-rounds", o.guided_rounds,
                       "Rounds of matching again along the epipolar lines of the pose found, then re-estimating")
       ->capture_default_str();

@@ -27,7 +27,7 @@ struct BinaryRenderingOptions {
   BinaryRendering mode = BinaryRendering::kNone;
   // Distances saturate at this fraction of the image's longer side: far enough for hills
   // over typical segments, near enough that the rendering stays local.
-  double range = 0.005;
+  double range = 0.01;
 
   void check() const;
 };

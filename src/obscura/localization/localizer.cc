@@ -82,6 +82,10 @@ void LocalizeOptions::check() const {
   if (!(min_triangulation_angle_deg >= 0)) fail("min_triangulation_angle must be >= 0");
   if (min_inliers < 3) fail("min_inliers must be at least 3");
   if (ransac_max_iterations < 1) fail("ransac_max_iterations must be at least 1");
+  if (!(e5p1_min_track_agreement >= 0 && e5p1_min_track_agreement <= 1)) {
+    fail("--e5p1-min-track-agreement: expected a fraction in [0, 1], got {}", e5p1_min_track_agreement);
+  }
+  if (e5p1_min_tracks < 1) fail("--e5p1-min-tracks must be at least 1, got {}", e5p1_min_tracks);
   if (guided_rounds < 0) fail("--guided-rounds must be >= 0, got {}", guided_rounds);
   guided_matching().check();
 }
@@ -99,6 +103,9 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"min_inliers", min_inliers},
           {"seed", seed},
           {"ransac_max_iterations", ransac_max_iterations},
+          {"e5p1_min_track_agreement", e5p1_min_track_agreement},
+          {"e5p1_min_tracks", e5p1_min_tracks},
+          {"e5p1_track_refinement", e5p1_track_refinement},
           {"guided_rounds", guided_rounds},
           {"guided_max_epipolar_distance_px", guided_max_epipolar_distance_px},
           {"guided_ratio", guided_ratio}};
@@ -127,6 +134,7 @@ nlohmann::json LocalizationResult::to_json() const {
     json["reason"] = reason;
   }
   if (num_points3D > 0) json["points3D"] = num_points3D;
+  if (num_tracks_agreeing > 0) json["tracks_agreeing"] = num_tracks_agreeing;
   return json;
 }
 
@@ -293,6 +301,67 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
   result->localized = estimate.success;
   result->reason = estimate.success ? "" : estimate.failure_reason;
   result->cam_from_world = estimate.cam_from_world;
+  if (!estimate.success || (options.e5p1_min_track_agreement <= 0 && !options.e5p1_track_refinement)) return;
+
+  // The track check, on the pose's inlier matches only: outliers would add tracks that
+  // disagree with any pose.
+  std::vector<QueryObservation> observations;
+  std::vector<PosedReference> posed;
+  for (size_t v = 0; v < candidates.size(); ++v) {
+    const LoadedReference& reference = references[candidates[v].reference];
+    posed.push_back({&reference.camera, reference.cam_from_world});
+    for (size_t m = 0; m < candidates[v].matches.size(); ++m) {
+      if (!estimate.inliers[v][m]) continue;
+      const Match& match = candidates[v].matches[m];
+      observations.push_back({static_cast<int>(v), views[v].query_points[m], views[v].reference_points[m], match.query,
+                              match.confidence});
+    }
+  }
+  const std::vector<QueryPoint3D> points =
+      triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), posed,
+                               {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
+  result->num_points3D = static_cast<int>(points.size());
+  if (static_cast<int>(points.size()) < options.e5p1_min_tracks) {
+    // Matches seen in one reference only: the scale rests on a handful of matches.
+    if (options.e5p1_min_track_agreement > 0) {
+      result->localized = false;
+      result->reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
+                                   points.size(), options.e5p1_min_tracks);
+    }
+    return;
+  }
+  if (options.e5p1_track_refinement) {
+    std::vector<Eigen::Vector2d> points2D;
+    std::vector<Eigen::Vector3d> points3D;
+    std::vector<float> scores;
+    for (const QueryPoint3D& point : points) {
+      points2D.push_back(point.query_point);
+      points3D.push_back(point.point);
+      scores.push_back(point.confidence);
+    }
+    AbsolutePoseOptions pose_options;
+    pose_options.ransac.max_error = options.max_reprojection_error_px;
+    pose_options.ransac.seed = options.seed;
+    pose_options.ransac.max_iterations = options.ransac_max_iterations;
+    pose_options.ransac.min_iterations = std::min(pose_options.ransac.min_iterations, options.ransac_max_iterations);
+    pose_options.min_inliers = std::min(options.min_inliers, options.e5p1_min_tracks);
+    const PoseEstimate refined = estimate_absolute_pose(query.camera, points2D, points3D, pose_options, scores);
+    if (refined.success) result->cam_from_world = refined.cam_from_world;
+  }
+  int agreeing = 0;
+  const double max_error2 = options.max_reprojection_error_px * options.max_reprojection_error_px;
+  for (const QueryPoint3D& point : points) {
+    const Eigen::Vector3d in_query = result->cam_from_world * point.point;
+    if (in_query.z() <= 0) continue;
+    agreeing += (query.camera.project(in_query) - point.query_point).squaredNorm() < max_error2;
+  }
+  result->num_tracks_agreeing = agreeing;
+  if (agreeing < options.e5p1_min_track_agreement * static_cast<double>(points.size())) {
+    result->localized = false;
+    result->reason = fmt::format(
+        "pose rejected: {} of the {} query points triangulated from the references reproject within {} px", agreeing,
+        points.size(), options.max_reprojection_error_px);
+  }
 }
 
 void Localizer::Impl::estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates,

@@ -39,6 +39,17 @@ struct LocalizeOptions {
   double min_triangulation_angle_deg = 1.0;
   double max_triangulation_error_px = 4.0;
   int min_inliers = 12;           // fewer: "not localized"
+  // E5+1 fixes the query's scale from epipolar geometry alone, which is weak when the
+  // reference centres lie near a line through the query: a wrong pose can explain the
+  // matches. Query keypoints matched in two references are triangulated from the
+  // references' poses alone; fewer than e5p1_min_tracks such points, or fewer than this
+  // share of them reprojecting into the query within max_reprojection_error_px, rejects
+  // the pose. 0: no check.
+  double e5p1_min_track_agreement = 0.0;
+  int e5p1_min_tracks = 10;
+  // E5+1: when at least e5p1_min_tracks such points exist, re-estimate the pose from them
+  // by P3P LO-RANSAC (the E5+1 inliers filter the matches, the points fix the scale).
+  bool e5p1_track_refinement = false;
   // Rounds of guided matching: the pose found so far predicts each reference's epipolar
   // lines, the query is matched again along them and the pose estimated again.
   int guided_rounds = 0;
@@ -72,7 +83,8 @@ struct LocalizationResult {
   std::string reason;            // why not, when !localized
   Rigid3d cam_from_world;
   int num_inliers = 0;
-  int num_points3D = 0;          // LT: triangulated tracks
+  int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
+  int num_tracks_agreeing = 0;   // E5+1 with the track check: tracks the pose reprojects
   std::vector<ReferenceOutcome> references;
   StageTimings timings;
   cv::Mat obfuscated_query;      // the image the query was matched as
