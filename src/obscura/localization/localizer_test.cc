@@ -97,6 +97,36 @@ TEST_F(LocalizerTest, UnmatchableQueriesAreNotLocalizedWithAReason) {
   EXPECT_EQ(result.to_json()["reason"], result.reason);
 }
 
+TEST_F(LocalizerTest, E5p1TrackRefinementAndGuidedMatchingKeepThePoseAccurate) {
+  const Localizer canny = localizer("canny");
+  LocalizeOptions plain;
+  const LocalizationResult first = canny.localize(query("0004.jpg"), plain);
+  ASSERT_TRUE(first.localized) << first.reason;
+  LocalizeOptions options;
+  options.e5p1_track_refinement = true;
+  options.e5p1_min_track_agreement = 0.5;
+  options.guided_rounds = 1;
+  const LocalizationResult result = canny.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(result.localized) << result.reason;
+  EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
+  EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
+  EXPECT_GE(result.num_tracks_agreeing, 0.5 * result.num_points3D);
+  EXPECT_GE(result.num_points3D, options.e5p1_min_tracks);
+  // Matching along the lines of a good pose finds more matches that agree with it.
+  EXPECT_GT(result.num_inliers, first.num_inliers);
+  EXPECT_EQ(result.to_json()["tracks_agreeing"], result.num_tracks_agreeing);
+}
+
+TEST_F(LocalizerTest, E5p1PosesWithoutEnoughTriangulatedPointsAreRejected) {
+  const Localizer canny = localizer("canny");
+  LocalizeOptions options;
+  options.e5p1_min_track_agreement = 0.5;
+  options.e5p1_min_tracks = 1000000;
+  const LocalizationResult result = canny.localize(query("0004.jpg"), options);
+  EXPECT_FALSE(result.localized);
+  EXPECT_NE(result.reason.find("pose rejected"), std::string::npos) << result.reason;
+}
+
 TEST_F(LocalizerTest, BadInputsAreErrors) {
   const Localizer original = localizer("original");
   QueryInput wrong_camera = query("0004.jpg");
@@ -105,6 +135,15 @@ TEST_F(LocalizerTest, BadInputsAreErrors) {
   LocalizeOptions bad;
   bad.top_k = 0;
   EXPECT_THROW(original.localize(query("0004.jpg"), bad), Error);
+  for (auto spoil : {+[](LocalizeOptions& o) { o.guided_rounds = -1; },
+                     +[](LocalizeOptions& o) { o.guided_ratio = 1.5; },
+                     +[](LocalizeOptions& o) { o.guided_max_epipolar_distance_px = 0; },
+                     +[](LocalizeOptions& o) { o.e5p1_min_track_agreement = 1.5; },
+                     +[](LocalizeOptions& o) { o.e5p1_min_tracks = 0; }}) {
+    LocalizeOptions spoiled;
+    spoil(spoiled);
+    EXPECT_THROW(original.localize(query("0004.jpg"), spoiled), Error);
+  }
   EXPECT_THROW(Localizer(dir_ / "absent.obscura", {}), Error);
   EXPECT_THROW(Localizer(dir_ / "model" / "cameras.txt", {}), Error);
 }
