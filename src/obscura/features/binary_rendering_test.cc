@@ -78,11 +78,13 @@ TEST(BinaryRendering, BadOptionsAreErrorsNamingTheField) {
 }
 
 TEST(BinaryRendering, IsPartOfTheExtractorSignature) {
-  const auto plain = make_extractor("sift", {}, {});
-  const auto rendered = make_extractor("sift", Params::parse({"render=distance"}), {});
-  EXPECT_EQ(plain->signature().find("render"), std::string::npos);
-  EXPECT_NE(rendered->signature().find("render=distance"), std::string::npos);
-  EXPECT_NE(plain->signature(), rendered->signature());
+  const auto automatic = make_extractor("sift", {}, {});
+  const auto none = make_extractor("sift", Params::parse({"render=none"}), {});
+  const auto distance = make_extractor("sift", Params::parse({"render=distance"}), {});
+  EXPECT_NE(automatic->signature().find("render=auto"), std::string::npos);
+  EXPECT_EQ(none->signature().find("render"), std::string::npos);
+  EXPECT_NE(distance->signature().find("render=distance"), std::string::npos);
+  EXPECT_NE(automatic->signature(), distance->signature());
 }
 
 // Outlines of random rectangles and circles, 1 px black on white: a two-valued drawing

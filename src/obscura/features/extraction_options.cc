@@ -32,7 +32,7 @@ void ExtractionOptions::check() const {
 std::string ExtractionOptions::to_string() const {
   std::string text = fmt::format("cells={},even={},max_keypoints={},max_size={}", distribution_cells,
                                  even_distribution ? 1 : 0, max_keypoints, max_size);
-  // Signatures of maps built before rendering existed stay valid.
+  // render=none leaves the signature as it was before rendering existed.
   if (rendering.mode != BinaryRendering::kNone) {
     text += fmt::format(",render={},render_range={}", binary_rendering_name(rendering.mode), rendering.range);
   }

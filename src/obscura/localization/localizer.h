@@ -45,11 +45,11 @@ struct LocalizeOptions {
   // references' poses alone; fewer than e5p1_min_tracks such points, or fewer than this
   // share of them reprojecting into the query within max_reprojection_error_px, rejects
   // the pose. 0: no check.
-  double e5p1_min_track_agreement = 0.0;
+  double e5p1_min_track_agreement = 0.5;
   int e5p1_min_tracks = 10;
   // E5+1: when at least e5p1_min_tracks such points exist, re-estimate the pose from them
   // by P3P LO-RANSAC (the E5+1 inliers filter the matches, the points fix the scale).
-  bool e5p1_track_refinement = false;
+  bool e5p1_track_refinement = true;
   // Rounds of guided matching: the pose found so far predicts each reference's epipolar
   // lines, the query is matched again along them and the pose estimated again.
   int guided_rounds = 0;
