@@ -14,7 +14,8 @@ BinaryRendering parse_binary_rendering(const std::string& name) {
   if (name == "none") return BinaryRendering::kNone;
   if (name == "distance") return BinaryRendering::kDistance;
   if (name == "auto") return BinaryRendering::kAuto;
-  fail("render: expected none, distance or auto, got '{}'", name);
+  if (name == "boundaries") return BinaryRendering::kBoundaries;
+  fail("render: expected none, distance, auto or boundaries, got '{}'", name);
 }
 
 std::string binary_rendering_name(BinaryRendering rendering) {
@@ -22,6 +23,7 @@ std::string binary_rendering_name(BinaryRendering rendering) {
     case BinaryRendering::kNone: return "none";
     case BinaryRendering::kDistance: return "distance";
     case BinaryRendering::kAuto: return "auto";
+    case BinaryRendering::kBoundaries: return "boundaries";
   }
   return "?";
 }
@@ -36,11 +38,26 @@ cv::Mat render_for_extraction(const cv::Mat& gray, const BinaryRenderingOptions&
   if (options.mode == BinaryRendering::kNone || gray.empty()) return gray;
   if (options.mode == BinaryRendering::kAuto && !is_two_valued(gray)) return gray;
 
-  cv::Mat dark = gray < 128;
-  const int num_dark = cv::countNonZero(dark);
-  const bool ink_is_dark = 2 * num_dark <= static_cast<int>(gray.total());
   // distanceTransform measures the distance to the nearest zero pixel: ink must be 0.
-  cv::Mat not_ink = ink_is_dark ? ~dark : dark;
+  cv::Mat not_ink;
+  if (options.mode == BinaryRendering::kBoundaries) {
+    cv::Mat boundary(gray.size(), CV_8UC1, cv::Scalar(0));
+    const cv::Rect left(0, 0, gray.cols - 1, gray.rows), right(1, 0, gray.cols - 1, gray.rows);
+    const cv::Rect top(0, 0, gray.cols, gray.rows - 1), bottom(0, 1, gray.cols, gray.rows - 1);
+    if (gray.cols > 1) {
+      cv::Mat roi = boundary(left);
+      cv::bitwise_or(roi, gray(left) != gray(right), roi);
+    }
+    if (gray.rows > 1) {
+      cv::Mat roi = boundary(top);
+      cv::bitwise_or(roi, gray(top) != gray(bottom), roi);
+    }
+    not_ink = ~boundary;
+  } else {
+    const cv::Mat dark = gray < 128;
+    const bool ink_is_dark = 2 * cv::countNonZero(dark) <= static_cast<int>(gray.total());
+    not_ink = ink_is_dark ? ~dark : dark;
+  }
   if (cv::countNonZero(not_ink) == static_cast<int>(gray.total())) return cv::Mat(gray.size(), CV_8UC1, cv::Scalar(255));
 
   cv::Mat distance;

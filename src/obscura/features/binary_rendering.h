@@ -18,9 +18,12 @@ enum class BinaryRendering {
   kNone,      // extract on the image as it is
   kDistance,  // truncated distance to the nearest ink pixel
   kAuto,      // kDistance for two-valued images (every pixel 0 or 255), else kNone
+  // Truncated distance to the nearest boundary between pixels of different grey value:
+  // for label masks (regions of constant colour), whose boundaries are the borders.
+  kBoundaries,
 };
 
-BinaryRendering parse_binary_rendering(const std::string& name);  // "none" | "distance" | "auto"
+BinaryRendering parse_binary_rendering(const std::string& name);  // "none" | "distance" | "auto" | "boundaries"
 std::string binary_rendering_name(BinaryRendering rendering);
 
 struct BinaryRenderingOptions {
@@ -35,7 +38,8 @@ struct BinaryRenderingOptions {
 // `gray` rendered for extraction: itself for kNone (or kAuto on images that are not
 // two-valued); otherwise 8-bit grey, 0 on ink and rising linearly with the distance to the
 // nearest ink pixel up to 255 at options.range. Ink is the less frequent of the two sides
-// of mid-grey, so black-on-white and white-on-black drawings render alike. An image
+// of mid-grey, so black-on-white and white-on-black drawings render alike; for
+// kBoundaries it is every pixel whose right or lower neighbour differs from it. An image
 // without ink renders flat.
 cv::Mat render_for_extraction(const cv::Mat& gray, const BinaryRenderingOptions& options);
 

@@ -58,6 +58,22 @@ TEST(BinaryRendering, AutoRendersOnlyTwoValuedImages) {
   EXPECT_EQ(cv::norm(render_for_extraction(drawing, options), drawing, cv::NORM_INF), 0.0);
 }
 
+TEST(BinaryRendering, BoundariesOfLabelMasksRenderLikeBorders) {
+  // Two grey regions meeting at column 50: the boundary pixels (column 49, whose right
+  // neighbour differs) are the ink.
+  cv::Mat mask(100, 200, CV_8UC1, cv::Scalar(90));
+  mask.colRange(50, 200).setTo(170);
+  BinaryRenderingOptions options = distance_options(0.05);
+  options.mode = BinaryRendering::kBoundaries;
+  const cv::Mat rendered = render_for_extraction(mask, options);
+  EXPECT_EQ(rendered.at<uchar>(40, 49), 0);
+  EXPECT_NEAR(rendered.at<uchar>(40, 54), 127.5, 1.0);
+  EXPECT_NEAR(rendered.at<uchar>(40, 44), 127.5, 1.0);
+  EXPECT_EQ(rendered.at<uchar>(40, 100), 255);
+  // One colour everywhere: no boundary.
+  EXPECT_EQ(cv::countNonZero(render_for_extraction(cv::Mat(50, 50, CV_8UC1, cv::Scalar(90)), options) != 255), 0);
+}
+
 TEST(BinaryRendering, ImageWithoutInkRendersFlat) {
   const cv::Mat blank(40, 60, CV_8UC1, cv::Scalar(255));
   const cv::Mat rendered = render_for_extraction(blank, distance_options(0.05));
