@@ -23,7 +23,8 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "E5+1: reject the pose when fewer than this share of the query points triangulated from the "
                       "references reproject within --max-reprojection-error (0: no check)")
       ->capture_default_str();
-  command->add_option("--e5p1-min-tracks", o.e5p1_min_tracks, "E5+1: with fewer triangulated points the pose is not refined, and rejected when the check is on")
+  command->add_option("--e5p1-min-tracks", o.e5p1_min_tracks,
+                      "E5+1: with fewer triangulated points the pose is not refined, and rejected when the check is on")
       ->capture_default_str();
   command->add_option("--e5p1-track-refinement", o.e5p1_track_refinement,
                       "E5+1: re-estimate the pose by P3P from the query points triangulated from its inlier matches")
