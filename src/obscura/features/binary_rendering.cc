@@ -58,7 +58,9 @@ cv::Mat render_for_extraction(const cv::Mat& gray, const BinaryRenderingOptions&
     const bool ink_is_dark = 2 * cv::countNonZero(dark) <= static_cast<int>(gray.total());
     not_ink = ink_is_dark ? ~dark : dark;
   }
-  if (cv::countNonZero(not_ink) == static_cast<int>(gray.total())) return cv::Mat(gray.size(), CV_8UC1, cv::Scalar(255));
+  if (cv::countNonZero(not_ink) == static_cast<int>(gray.total())) {
+    return cv::Mat(gray.size(), CV_8UC1, cv::Scalar(255));
+  }
 
   cv::Mat distance;
   cv::distanceTransform(not_ink, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);

@@ -125,7 +125,8 @@ TEST(BinaryRendering, RenderedDrawingsMatchTheirShiftedCopyAtTheRightPlace) {
   // shifted by (7, 4) must match with that offset.
   const cv::Mat drawing = random_outlines(3);
   cv::Mat shifted(drawing.size(), CV_8UC1, cv::Scalar(255));
-  drawing(cv::Rect(0, 0, drawing.cols - 7, drawing.rows - 4)).copyTo(shifted(cv::Rect(7, 4, drawing.cols - 7, drawing.rows - 4)));
+  const cv::Size kept(drawing.cols - 7, drawing.rows - 4);
+  drawing(cv::Rect(cv::Point(0, 0), kept)).copyTo(shifted(cv::Rect(cv::Point(7, 4), kept)));
   const auto extractor = make_extractor("sift", Params::parse({"render=distance", "render_range=0.01"}), {});
   const Features a = extractor->extract(drawing);
   const Features b = extractor->extract(shifted);

@@ -67,7 +67,8 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
                                               const GuidedMatchingOptions& options) {
   options.check();
   if (query.size() == 0 || reference.size() == 0) return {};
-  if (query.descriptors.type() != reference.descriptors.type() || query.descriptors.cols != reference.descriptors.cols) {
+  if (query.descriptors.type() != reference.descriptors.type() ||
+      query.descriptors.cols != reference.descriptors.cols) {
     fail("guided matching: query and reference descriptors differ in type or length");
   }
   const Rigid3d query_from_reference = query_from_world * reference_from_world.inverse();
