@@ -11,6 +11,7 @@
 #include "obscura/features/matcher.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
+#include "obscura/localization/guided_matching.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/map_config.h"
 #include "obscura/localization/query_tracks.h"
@@ -108,6 +109,12 @@ void LocalizeOptions::check() const {
   if (ransac_max_iterations < 1) fail("ransac_max_iterations must be at least 1");
   if (!(refine_max_error_px > 0)) fail("--refine-max-error must be positive, got {}", refine_max_error_px);
   segment_matching.check();
+  if (!(e5p1_min_track_agreement >= 0 && e5p1_min_track_agreement <= 1)) {
+    fail("--e5p1-min-track-agreement: expected a fraction in [0, 1], got {}", e5p1_min_track_agreement);
+  }
+  if (e5p1_min_tracks < 1) fail("--e5p1-min-tracks must be at least 1, got {}", e5p1_min_tracks);
+  if (guided_rounds < 0) fail("--guided-rounds must be >= 0, got {}", guided_rounds);
+  guided_matching().check();
 }
 
 nlohmann::json LocalizeOptions::to_json() const {
@@ -130,7 +137,13 @@ nlohmann::json LocalizeOptions::to_json() const {
             {"min_segment_area_px", segment_matching.min_segment_area_px},
             {"drop_frame_segments", segment_matching.drop_frame_segments},
             {"min_pair_matches", segment_matching.min_pair_matches},
-            {"min_pair_iou", segment_matching.min_pair_iou}}}};
+            {"min_pair_iou", segment_matching.min_pair_iou}}},
+          {"e5p1_min_track_agreement", e5p1_min_track_agreement},
+          {"e5p1_min_tracks", e5p1_min_tracks},
+          {"e5p1_track_refinement", e5p1_track_refinement},
+          {"guided_rounds", guided_rounds},
+          {"guided_max_epipolar_distance_px", guided_max_epipolar_distance_px},
+          {"guided_ratio", guided_ratio}};
 }
 
 nlohmann::json StageTimings::to_json() const {
@@ -157,6 +170,7 @@ nlohmann::json LocalizationResult::to_json() const {
   }
   if (num_points3D > 0) json["points3D"] = num_points3D;
   if (!refinement.is_null()) json["refinement"] = refinement;
+  if (num_tracks_agreeing > 0) json["tracks_agreeing"] = num_tracks_agreeing;
   return json;
 }
 
@@ -183,6 +197,10 @@ struct Localizer::Impl {
 
   std::vector<Candidate> retrieve(const QueryInput& query, const cv::Mat& obfuscated, const LocalizeOptions& options,
                                   std::string* reason) const;
+  // Keeps the candidates with enough matches and estimates the pose from them; returns
+  // the candidates kept.
+  std::vector<Candidate> estimate(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
+                const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_e5p1(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                      const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
@@ -324,6 +342,67 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
   result->localized = estimate.success;
   result->reason = estimate.success ? "" : estimate.failure_reason;
   result->cam_from_world = estimate.cam_from_world;
+  if (!estimate.success || (options.e5p1_min_track_agreement <= 0 && !options.e5p1_track_refinement)) return;
+
+  // The track check, on the pose's inlier matches only: outliers would add tracks that
+  // disagree with any pose.
+  std::vector<QueryObservation> observations;
+  std::vector<PosedReference> posed;
+  for (size_t v = 0; v < candidates.size(); ++v) {
+    const LoadedReference& reference = references[candidates[v].reference];
+    posed.push_back({&reference.camera, reference.cam_from_world});
+    for (size_t m = 0; m < candidates[v].matches.size(); ++m) {
+      if (!estimate.inliers[v][m]) continue;
+      const Match& match = candidates[v].matches[m];
+      observations.push_back({static_cast<int>(v), views[v].query_points[m], views[v].reference_points[m], match.query,
+                              match.confidence});
+    }
+  }
+  const std::vector<QueryPoint3D> points =
+      triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), posed,
+                               {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
+  result->num_points3D = static_cast<int>(points.size());
+  if (static_cast<int>(points.size()) < options.e5p1_min_tracks) {
+    // Matches seen in one reference only: the scale rests on a handful of matches.
+    if (options.e5p1_min_track_agreement > 0) {
+      result->localized = false;
+      result->reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
+                                   points.size(), options.e5p1_min_tracks);
+    }
+    return;
+  }
+  if (options.e5p1_track_refinement) {
+    std::vector<Eigen::Vector2d> points2D;
+    std::vector<Eigen::Vector3d> points3D;
+    std::vector<float> scores;
+    for (const QueryPoint3D& point : points) {
+      points2D.push_back(point.query_point);
+      points3D.push_back(point.point);
+      scores.push_back(point.confidence);
+    }
+    AbsolutePoseOptions pose_options;
+    pose_options.ransac.max_error = options.max_reprojection_error_px;
+    pose_options.ransac.seed = options.seed;
+    pose_options.ransac.max_iterations = options.ransac_max_iterations;
+    pose_options.ransac.min_iterations = std::min(pose_options.ransac.min_iterations, options.ransac_max_iterations);
+    pose_options.min_inliers = std::min(options.min_inliers, options.e5p1_min_tracks);
+    const PoseEstimate refined = estimate_absolute_pose(query.camera, points2D, points3D, pose_options, scores);
+    if (refined.success) result->cam_from_world = refined.cam_from_world;
+  }
+  int agreeing = 0;
+  const double max_error2 = options.max_reprojection_error_px * options.max_reprojection_error_px;
+  for (const QueryPoint3D& point : points) {
+    const Eigen::Vector3d in_query = result->cam_from_world * point.point;
+    if (in_query.z() <= 0) continue;
+    agreeing += (query.camera.project(in_query) - point.query_point).squaredNorm() < max_error2;
+  }
+  result->num_tracks_agreeing = agreeing;
+  if (agreeing < options.e5p1_min_track_agreement * static_cast<double>(points.size())) {
+    result->localized = false;
+    result->reason = fmt::format(
+        "pose rejected: {} of the {} query points triangulated from the references reproject within {} px", agreeing,
+        points.size(), options.max_reprojection_error_px);
+  }
 }
 
 void Localizer::Impl::estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates,
@@ -478,34 +557,66 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
 
   MatcherOptions matcher = impl.matcher;
   matcher.top_n = options.matches_per_pair;
-  std::vector<Candidate> usable;
   for (Candidate& candidate : candidates) {
     candidate.matches = match_features(features, impl.references[candidate.reference].features, matcher);
-    ReferenceOutcome outcome;
-    outcome.name = impl.references[candidate.reference].name;
-    outcome.retrieval_score = candidate.score;
-    outcome.matches = static_cast<int>(candidate.matches.size());
-    if (outcome.matches >= options.min_matches_per_reference) {
-      usable.push_back(std::move(candidate));
-      result.references.push_back(std::move(outcome));
-    }
   }
   result.timings.match_ms = clock.lap_ms();
 
-  if (usable.size() < 2) {
-    result.reason = fmt::format("too few references with at least {} matches: {} of {} retrieved",
-                                options.min_matches_per_reference, usable.size(), candidates.size());
-  } else if (options.solver == PoseSolver::kE5p1) {
-    impl.estimate_e5p1(query, usable, features, options, &result);
-  } else {
-    impl.estimate_lt(query, usable, features, options, &result);
+  std::vector<Candidate> usable = impl.estimate(query, candidates, features, options, &result);
+  result.timings.pose_ms = clock.lap_ms();
+
+  for (int round = 0; round < options.guided_rounds && result.localized; ++round) {
+    std::vector<Candidate> guided = candidates;
+    for (Candidate& candidate : guided) {
+      const LoadedReference& reference = impl.references[candidate.reference];
+      candidate.matches = match_along_epipolar_lines(features, query.camera, result.cam_from_world, reference.features,
+                                                     reference.camera, reference.cam_from_world,
+                                                     options.guided_matching());
+      keep_most_confident(candidate.matches, options.matches_per_pair);
+    }
+    result.timings.match_ms += clock.lap_ms();
+    LocalizationResult refined;
+    refined.obfuscated_query = result.obfuscated_query;
+    refined.timings = result.timings;
+    std::vector<Candidate> guided_usable = impl.estimate(query, guided, features, options, &refined);
+    refined.timings.pose_ms += clock.lap_ms();
+    // A failed round keeps the pose it started from.
+    if (!refined.localized) break;
+    result = std::move(refined);
+    usable = std::move(guided_usable);
   }
   if (result.localized && options.refine != PoseRefinement::kNone) {
     impl.refine_with_segments(query, query_labels, usable, features, options, &result);
+    result.timings.pose_ms += clock.lap_ms();
   }
-  result.timings.pose_ms = clock.lap_ms();
   result.timings.total_ms = clock.total_ms();
   return result;
+}
+
+std::vector<Candidate> Localizer::Impl::estimate(const QueryInput& query, const std::vector<Candidate>& candidates,
+                               const Features& features, const LocalizeOptions& options,
+                               LocalizationResult* result) const {
+  std::vector<Candidate> usable;
+  result->references.clear();
+  for (const Candidate& candidate : candidates) {
+    ReferenceOutcome outcome;
+    outcome.name = references[candidate.reference].name;
+    outcome.retrieval_score = candidate.score;
+    outcome.matches = static_cast<int>(candidate.matches.size());
+    if (outcome.matches >= options.min_matches_per_reference) {
+      usable.push_back(candidate);
+      result->references.push_back(std::move(outcome));
+    }
+  }
+  if (usable.size() < 2) {
+    result->reason = fmt::format("too few references with at least {} matches: {} of {} retrieved",
+                                 options.min_matches_per_reference, usable.size(), candidates.size());
+  } else if (options.solver == PoseSolver::kE5p1) {
+    estimate_e5p1(query, usable, features, options, result);
+  } else {
+    estimate_lt(query, usable, features, options, result);
+  }
+  return usable;
 }
 
 }  // namespace obscura
