@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/eval/bandwidth.h"
+#include "obscura/features/extractor.h"
+#include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/localization/map_database.h"
@@ -71,14 +73,25 @@ std::string draw_matches(const cv::Mat& query, const cv::Mat& reference, const R
 }
 
 // A map built from another model (ground truth instead of SfM, say) with the same images
-// must not be reused: its reference poses must be those of `model`.
-bool map_poses_match(MapDatabase& map, const ColmapModel& model) {
+// must not be reused: its reference poses must be those of `model`. Nor one whose
+// features another extractor version made (a changed default keeps the settings JSON
+// but not the features' signature).
+bool map_references_match(MapDatabase& map, const ColmapModel& model, const std::string& feature_signature) {
+  bool first = true;
   for (const MapReference& reference : map.read_references(/*with_images=*/false)) {
     const ColmapImage* image = model.find_image(reference.name);
     if (!image) return false;
     const Rigid3d& a = image->cam_from_world;
     const Rigid3d& b = reference.cam_from_world;
     if (!a.rotation.isApprox(b.rotation, 1e-12) || !(a.translation - b.translation).isZero(1e-9)) return false;
+    if (first) {
+      try {
+        deserialize_features(reference.features, reference.name, feature_signature);
+      } catch (const Error&) {
+        return false;
+      }
+      first = false;
+    }
   }
   return true;
 }
@@ -188,7 +201,10 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
                       metadata.features == options.features.to_json() &&
                       metadata.retrieval == options.retrieval.to_json() && metadata.seed == options.seed &&
                       existing.count_references() == expected_references &&
-                      map_poses_match(existing, map_model);
+                      map_references_match(
+                          existing, map_model,
+                          make_extractor(options.features.extractor, options.features.params, options.models_dir)
+                              ->signature());
     if (!same) fs::remove(map_path);
   }
   if (!fs::exists(map_path)) build_map(build, map_path, progress.map);
