@@ -70,6 +70,27 @@ nlohmann::json pose_json(const Rigid3d& pose) {
           {"tvec", {pose.translation.x(), pose.translation.y(), pose.translation.z()}}};
 }
 
+// P3P LO-RANSAC on query points triangulated from the references, with the localizer's
+// thresholds and seed; the points' confidences order the PROSAC sampling.
+PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<QueryPoint3D>& points,
+                                       const LocalizeOptions& options, int min_inliers) {
+  std::vector<Eigen::Vector2d> points2D;
+  std::vector<Eigen::Vector3d> points3D;
+  std::vector<float> scores;
+  for (const QueryPoint3D& point : points) {
+    points2D.push_back(point.query_point);
+    points3D.push_back(point.point);
+    scores.push_back(point.confidence);
+  }
+  AbsolutePoseOptions pose_options;
+  pose_options.ransac.max_error = options.max_reprojection_error_px;
+  pose_options.ransac.seed = options.seed;
+  pose_options.ransac.max_iterations = options.ransac_max_iterations;
+  pose_options.ransac.min_iterations = std::min(pose_options.ransac.min_iterations, options.ransac_max_iterations);
+  pose_options.min_inliers = min_inliers;
+  return estimate_absolute_pose(camera, points2D, points3D, pose_options, scores);
+}
+
 }  // namespace
 
 PoseSolver parse_pose_solver(const std::string& name) {
@@ -372,21 +393,8 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
     return;
   }
   if (options.e5p1_track_refinement) {
-    std::vector<Eigen::Vector2d> points2D;
-    std::vector<Eigen::Vector3d> points3D;
-    std::vector<float> scores;
-    for (const QueryPoint3D& point : points) {
-      points2D.push_back(point.query_point);
-      points3D.push_back(point.point);
-      scores.push_back(point.confidence);
-    }
-    AbsolutePoseOptions pose_options;
-    pose_options.ransac.max_error = options.max_reprojection_error_px;
-    pose_options.ransac.seed = options.seed;
-    pose_options.ransac.max_iterations = options.ransac_max_iterations;
-    pose_options.ransac.min_iterations = std::min(pose_options.ransac.min_iterations, options.ransac_max_iterations);
-    pose_options.min_inliers = std::min(options.min_inliers, options.e5p1_min_tracks);
-    const PoseEstimate refined = estimate_absolute_pose(query.camera, points2D, points3D, pose_options, scores);
+    const PoseEstimate refined =
+        estimate_pose_from_points(query.camera, points, options, std::min(options.min_inliers, options.e5p1_min_tracks));
     if (refined.success) result->cam_from_world = refined.cam_from_world;
   }
   int agreeing = 0;
@@ -429,21 +437,7 @@ void Localizer::Impl::estimate_lt(const QueryInput& query, const std::vector<Can
                                  points.size());
     return;
   }
-  std::vector<Eigen::Vector2d> points2D;
-  std::vector<Eigen::Vector3d> points3D;
-  std::vector<float> scores;
-  for (const QueryPoint3D& point : points) {
-    points2D.push_back(point.query_point);
-    points3D.push_back(point.point);
-    scores.push_back(point.confidence);
-  }
-  AbsolutePoseOptions pose_options;
-  pose_options.ransac.max_error = options.max_reprojection_error_px;
-  pose_options.ransac.seed = options.seed;
-  pose_options.ransac.max_iterations = options.ransac_max_iterations;
-  pose_options.ransac.min_iterations = std::min(pose_options.ransac.min_iterations, options.ransac_max_iterations);
-  pose_options.min_inliers = options.min_inliers;
-  const PoseEstimate estimate = estimate_absolute_pose(query.camera, points2D, points3D, pose_options, scores);
+  const PoseEstimate estimate = estimate_pose_from_points(query.camera, points, options, options.min_inliers);
   result->num_inliers = estimate.num_inliers;
   if (estimate.success && !estimate.inliers.empty()) {
     for (size_t p = 0; p < points.size(); ++p) {
