@@ -169,14 +169,10 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
     Progress query_progress("query", 0, global.quiet);
     EvaluationProgress progress;
     progress.map = [&](size_t done, size_t total) {
-      map_progress.set_total(total);
-      map_progress.update(done);
-      if (done == total) map_progress.finish();
+      map_progress.report(done, total);
     };
     progress.queries = [&](size_t done, size_t total) {
-      query_progress.set_total(total);
-      query_progress.update(done);
-      if (done == total) query_progress.finish();
+      query_progress.report(done, total);
     };
     const EvaluationOutput output = run_evaluation(options, args->out, progress);
     print_table(output, args->out);

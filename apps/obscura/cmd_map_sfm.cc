@@ -101,9 +101,7 @@ void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global) {
     Progress progress("obfuscate", 0, global.quiet);
     ObfuscatedSfmProgress callbacks;
     callbacks.obfuscated = [&](size_t done, size_t total) {
-      progress.set_total(total);
-      progress.update(done);
-      if (done == total) progress.finish();
+      progress.report(done, total);
     };
     callbacks.step = [&](const std::string& step) {
       if (!global.quiet) std::fprintf(stderr, "colmap: %s\n", step.c_str());

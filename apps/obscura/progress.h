@@ -18,6 +18,12 @@ class Progress {
   void update(size_t done);
   void set_total(size_t total) { total_ = total; }
   void finish();
+  // For library callbacks that report (done, total): draws and ends the line at the last item.
+  void report(size_t done, size_t total) {
+    set_total(total);
+    update(done);
+    if (done == total) finish();
+  }
   bool active() const { return active_; }
 
  private:
