@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "commands.h"
+#include "obscura/io/image_files.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/obfuscation/border_repeatability.h"
 #include "obscura/obfuscation/contact_sheet.h"
@@ -53,15 +54,6 @@ struct InputImage {
   std::string name;  // relative name: outputs and label maps are found by it
 };
 
-bool has_image_extension(const fs::path& path) {
-  std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  static const std::vector<std::string> known = {".jpg", ".jpeg", ".png", ".tif", ".tiff", ".bmp",
-                                                 ".webp", ".pbm", ".pgm", ".ppm", ".zst"};
-  return std::find(known.begin(), known.end(), extension) != known.end();
-}
-
 // Files are taken as given (any extension: a non-image fails with a clear reason);
 // folders contribute their image files, recursively, named relative to the folder.
 std::vector<InputImage> collect_inputs(const std::vector<std::string>& inputs) {
@@ -69,16 +61,9 @@ std::vector<InputImage> collect_inputs(const std::vector<std::string>& inputs) {
   for (const std::string& input : inputs) {
     const fs::path path(input);
     if (fs::is_directory(path)) {
-      std::vector<InputImage> found;
-      for (const auto& entry : fs::recursive_directory_iterator(path)) {
-        if (entry.is_regular_file() && has_image_extension(entry.path())) {
-          // Lexically: fs::relative resolves symbolic links, and a linked file would be named
-          // '../..' and written outside --out.
-          found.push_back({entry.path(), entry.path().lexically_relative(path).generic_string()});
-        }
+      for (ImageFile& file : list_image_files(path, ImageFileKind::kAny)) {
+        images.push_back({std::move(file.path), std::move(file.name)});
       }
-      std::sort(found.begin(), found.end(), [](const InputImage& a, const InputImage& b) { return a.name < b.name; });
-      images.insert(images.end(), found.begin(), found.end());
     } else {
       images.push_back({path, path.filename().string()});
     }

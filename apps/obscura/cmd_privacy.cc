@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "commands.h"
+#include "obscura/io/image_files.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/privacy_report.h"
 #include "obscura/util/error.h"
@@ -33,26 +34,14 @@ struct PrivacyArgs {
   int words = 12;
 };
 
-bool is_image_file(const fs::path& path) {
-  std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return extension == ".jpg" || extension == ".jpeg" || extension == ".png" || extension == ".tif" ||
-         extension == ".tiff" || extension == ".bmp" || extension == ".webp";
-}
 
 // The folder's images, recursively, sorted by their relative names.
 std::vector<PrivacyInput> collect_images(const fs::path& dir, int max_images) {
   if (!fs::is_directory(dir)) fail("--images {} is not a folder", dir.string());
   std::vector<PrivacyInput> inputs;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (entry.is_regular_file() && is_image_file(entry.path())) {
-      // lexically: fs::relative would resolve symbolic links and name a linked photo by
-      // its target's path.
-      inputs.push_back({entry.path(), entry.path().lexically_relative(dir).generic_string()});
-    }
+  for (ImageFile& file : list_image_files(dir, ImageFileKind::kPhoto)) {
+    inputs.push_back({std::move(file.path), std::move(file.name)});
   }
-  std::sort(inputs.begin(), inputs.end(), [](const PrivacyInput& a, const PrivacyInput& b) { return a.name < b.name; });
   if (inputs.empty()) fail("--images {} holds no images (.jpg, .png, .tif, .bmp, .webp)", dir.string());
   if (max_images > 0 && inputs.size() > static_cast<size_t>(max_images)) inputs.resize(max_images);
   return inputs;

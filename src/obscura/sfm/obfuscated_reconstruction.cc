@@ -1,3 +1,4 @@
+#include "obscura/io/image_files.h"
 #include "obscura/sfm/obfuscated_reconstruction.h"
 
 #include <algorithm>
@@ -16,15 +17,6 @@ namespace {
 
 constexpr const char* kObfuscatedSuffix = ".png";
 
-bool is_photo(const fs::path& path) {
-  std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
-  for (const char* known : {".jpg", ".jpeg", ".png", ".tif", ".tiff", ".bmp", ".webp"}) {
-    if (extension == known) return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 void ObfuscatedSfmOptions::check() const {
@@ -40,10 +32,7 @@ ColmapRunSummary reconstruct_obfuscated(const ObfuscatedSfmOptions& options, con
   // Fail on a missing program before the (slow) obfuscation.
   require_colmap(options.colmap);
   std::vector<fs::path> names;
-  for (const fs::directory_entry& entry : fs::recursive_directory_iterator(options.images_dir)) {
-    if (entry.is_regular_file() && is_photo(entry.path())) names.push_back(fs::relative(entry.path(), options.images_dir));
-  }
-  std::sort(names.begin(), names.end());
+  for (const ImageFile& file : list_image_files(options.images_dir, ImageFileKind::kPhoto)) names.push_back(file.name);
   if (names.size() < 2) fail("--images: {} holds {} images; SfM needs at least 2", options.images_dir.string(), names.size());
 
   const std::unique_ptr<Obfuscator> obfuscator = make_obfuscator(options.obfuscation, options.models_dir);
