@@ -1,7 +1,6 @@
 // obscura privacy-report: how much each obfuscation leaks to OCR, detectors and inversion.
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>

@@ -1,7 +1,6 @@
 #include "obscura/io/image_files.h"
 #include "obscura/sfm/obfuscated_reconstruction.h"
 
-#include <algorithm>
 #include <mutex>
 
 #include "obscura/io/colmap_model.h"
