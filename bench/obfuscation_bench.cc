@@ -79,6 +79,24 @@ OBFUSCATION_BENCHMARK(BM_Obfuscation_EdgesLdc, "edges-ldc");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_AnonymizeSingle, "anonymize(fill=single)");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_AnonymizeInpaint, "anonymize(fill=inpaint)");
 
+// The same Canny pipeline built from OpenCV's CLAHE and Canny (identical output, checked in
+// obfuscation/canny_detector_test.cc and clahe_test.cc): the baseline for BM_Obfuscation_Canny.
+void BM_Obfuscation_CannyOpenCv(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const cv::Mat& image = test_image();
+  const cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(2.0, cv::Size(8, 8));
+  for (auto _ : state) {
+    cv::Mat grey, equalized, smoothed, edges;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    clahe->apply(grey, equalized);
+    cv::GaussianBlur(equalized, smoothed, cv::Size(3, 3), 0);
+    cv::Canny(smoothed, edges, 100, 200, 3, /*L2gradient=*/false);
+    cv::Mat inverted = 255 - edges;
+    benchmark::DoNotOptimize(inverted.data);
+  }
+}
+BENCHMARK(BM_Obfuscation_CannyOpenCv)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
 // Encoding the fine-borders image; the bytes counter is the file size.
 void encode(benchmark::State& state, ImageFormat format) {
   cv::setNumThreads(1);

@@ -2,6 +2,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "obscura/obfuscation/canny_detector.h"
+#include "obscura/obfuscation/clahe.h"
 #include "obscura/obfuscation/method.h"
 #include "obscura/util/error.h"
 
@@ -35,22 +37,21 @@ Params CannyOptions::to_params() const {
 
 cv::Mat canny_edges(const cv::Mat& image, const CannyOptions& options) {
   options.check();
-  cv::Mat grey;
-  if (image.channels() == 1) {
-    grey = image;
-  } else {
-    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  // Intermediate images are kept per thread: at 1600x1200 fresh ones cost a third of the
+  // run time in page faults.
+  thread_local cv::Mat grey_buffer, equalized_buffer, smoothed_buffer;
+  cv::Mat grey = image;
+  if (image.channels() != 1) {
+    cv::cvtColor(image, grey_buffer, cv::COLOR_BGR2GRAY);
+    grey = grey_buffer;
   }
   cv::Mat equalized = grey;
   if (options.clahe_clip > 0) {
-    const cv::Ptr<cv::CLAHE> clahe =
-        cv::createCLAHE(options.clahe_clip, cv::Size(options.clahe_tiles, options.clahe_tiles));
-    clahe->apply(grey, equalized);
+    clahe_equalize(grey, options.clahe_clip, options.clahe_tiles, options.clahe_tiles, equalized_buffer);
+    equalized = equalized_buffer;
   }
-  cv::Mat smoothed, edges;
-  cv::GaussianBlur(equalized, smoothed, cv::Size(3, 3), 0);
-  cv::Canny(smoothed, edges, options.low, options.high, 3, /*L2gradient=*/false);
-  return 255 - edges;
+  cv::GaussianBlur(equalized, smoothed_buffer, cv::Size(3, 3), 0);
+  return canny_edges_l1(smoothed_buffer, options.low, options.high, /*edge_value=*/0, /*background_value=*/255);
 }
 
 namespace {
