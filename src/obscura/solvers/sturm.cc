@@ -180,6 +180,9 @@ double polish_root(const SturmSequence& seq, const double* p, int n, double a, d
 }  // namespace
 
 int real_roots_sturm(const double* coefficients, int degree, double* roots) {
+  // Out-of-range degrees have no sequence to build; the guard also lets the compiler bound
+  // every copy below.
+  if (degree < 1 || degree > kSturmMaxDegree) return 0;
   const int n = degree;
   double p[kMaxLength];
   for (int i = 0; i <= n; ++i) p[i] = coefficients[i] / coefficients[n];

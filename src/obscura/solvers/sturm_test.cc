@@ -59,5 +59,14 @@ TEST(Sturm, ReportsADoubleRootOnceAndNoRootsForPositivePolynomials) {
   EXPECT_EQ(real_roots_sturm(positive.data(), 6, found), 0);
 }
 
+TEST(Sturm, RefusesDegreesItHasNoRoomFor) {
+  const std::vector<double> many_roots = from_roots({-5, -4, -3, -2, -1, 1, 2, 3, 4, 5, 6}, {}, 1);
+  ASSERT_EQ(many_roots.size(), static_cast<size_t>(kSturmMaxDegree + 2));
+  double found[kSturmMaxDegree + 1];
+  EXPECT_EQ(real_roots_sturm(many_roots.data(), kSturmMaxDegree + 1, found), 0);
+  EXPECT_EQ(real_roots_sturm(many_roots.data(), 0, found), 0);
+  EXPECT_EQ(real_roots_sturm(many_roots.data(), -3, found), 0);
+}
+
 }  // namespace
 }  // namespace obscura
