@@ -8,6 +8,7 @@
 #include "obscura/detection/face_detector.h"
 #include "obscura/detection/object_detector.h"
 #include "obscura/detection/text_detector.h"
+#include "obscura/detection/tiled_detection.h"
 #include "obscura/obfuscation/ade20k.h"
 #include "obscura/obfuscation/label_directory.h"
 #include "obscura/obfuscation/method.h"
@@ -85,6 +86,7 @@ struct AnonymizeOptions {
   double face_score = 0.6;
   double margin = 0.005;  // grown on each side, fraction of the image's long side
   int inpaint_radius = 5;
+  int tile = 0;  // detector tile side in pixels (0: whole image only)
 
   static AnonymizeOptions from_params(const Params& params) {
     AnonymizeOptions options;
@@ -107,6 +109,7 @@ struct AnonymizeOptions {
     options.face_score = params.get_double("face_score", options.face_score);
     options.margin = params.get_double("margin", options.margin);
     options.inpaint_radius = params.get_int("inpaint_radius", options.inpaint_radius);
+    options.tile = params.get_int("tile", options.tile);
     params.check_all_used("anonymize");
     options.check();
     return options;
@@ -119,6 +122,7 @@ struct AnonymizeOptions {
     if (!(face_score > 0 && face_score < 1)) fail("anonymize: face_score must be in (0, 1)");
     if (!(margin >= 0 && margin <= 0.1)) fail("anonymize: margin {} must be 0..0.1", margin);
     if (inpaint_radius < 1 || inpaint_radius > 50) fail("anonymize: inpaint_radius must be 1..50");
+    if (tile != 0 && tile < 32) fail("anonymize: tile {} must be 0 (whole image only) or >= 32 pixels", tile);
     for (const std::string& name : classes) {
       const bool detectable = ObjectDetector::class_index(name) >= 0 || name == "face" || name == "text";
       const bool in_labels = ade20k_class_index(name) >= 0;
@@ -149,6 +153,7 @@ struct AnonymizeOptions {
     params.set("face_score", fmt::format("{}", face_score));
     params.set("margin", fmt::format("{}", margin));
     params.set("inpaint_radius", std::to_string(inpaint_radius));
+    params.set("tile", std::to_string(tile));
     return params;
   }
 };
@@ -187,7 +192,7 @@ class AnonymizeObfuscator : public Obfuscator {
     cv::Mat mask(image.size(), CV_8UC1, cv::Scalar(0));
     if (objects_) {
       std::vector<Detection> wanted;
-      for (Detection& detection : objects_->detect(image)) {
+      for (Detection& detection : detect(*objects_, image)) {
         if (object_classes_.count(detection.class_id)) wanted.push_back(std::move(detection));
       }
       if (options_.shape == "refined") {
@@ -196,8 +201,8 @@ class AnonymizeObfuscator : public Obfuscator {
         mask |= detection_mask(wanted, image.size(), grow);
       }
     }
-    if (faces_) mask |= detection_mask(faces_->detect(image), image.size(), grow);
-    if (text_) mask |= detection_mask(text_->detect(image), image.size(), grow);
+    if (faces_) mask |= detection_mask(detect(*faces_, image), image.size(), grow);
+    if (text_) mask |= detection_mask(detect(*text_, image), image.size(), grow);
     if (labels_) {
       const cv::Mat classes = labels_->load(context.image_name, image.size());
       cv::Mat from_labels(image.size(), CV_8UC1, cv::Scalar(0));
@@ -226,6 +231,13 @@ class AnonymizeObfuscator : public Obfuscator {
   }
 
  private:
+  template <typename Detector>
+  std::vector<Detection> detect(const Detector& detector, const cv::Mat& image) const {
+    TilingOptions tiling;
+    tiling.tile_size = options_.tile;
+    return detect_tiled(image, [&](const cv::Mat& part) { return detector.detect(part); }, tiling);
+  }
+
   // GrabCut inside each box (a little context around it) keeps the object's silhouette
   // instead of the whole box; the box itself bounds the result.
   void refine_objects(const cv::Mat& image, const std::vector<Detection>& objects, uint64_t seed, int grow,
@@ -295,7 +307,10 @@ MethodDefinition anonymize_method() {
        {"object_score", "0.4", "NanoDet-m score threshold"},
        {"face_score", "0.6", "YuNet score threshold"},
        {"margin", "0.005", "regions grow by this fraction of the image's long side on each side"},
-       {"inpaint_radius", "5", "Telea neighbourhood radius, px"}},
+       {"inpaint_radius", "5", "Telea neighbourhood radius, px"},
+       {"tile", "0", "detector tile side, px: also run every detector on overlapping tiles of this size, so "
+                     "faces and text too small at the detectors' input size (YuNet 640, NanoDet 416) are found "
+                     "(0: whole image only; e.g. 1280 for 12 MP photos, ~10x slower)"}},
       {ObjectDetector::kModelFile, FaceDetector::kModelFile, TextDetector::kModelFile},
       {"paper classes without a bundled detector (need labels=DIR): " + join(label_only_classes()),
        "label ids follow ADE20K's 150 classes, e.g. person 12, car 20, painting 22, mirror 27, signboard 43, "

@@ -12,7 +12,9 @@
 #include "obscura/detection/text_detector.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/obfuscation/obfuscator.h"
+#include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"
+#include "obscura/util/error.h"
 
 namespace obscura {
 namespace {
@@ -128,6 +130,23 @@ TEST(Anonymize, FillsRenderedTextAndLeavesNoneDetectable) {
   EXPECT_GT(cv::countNonZero(ink), 5000);
   EXPECT_EQ(cv::countNonZero(ink & ~result.mask), 0);
   EXPECT_TRUE(text.detect(result.image).empty());
+}
+
+TEST(Anonymize, TilesFindFacesTooSmallForTheWholeImage) {
+  OBSCURA_REQUIRE_MODELS();
+  const testing::SmallFaceScene scene = testing::small_face_scene();
+  if (scene.image.empty()) GTEST_SKIP() << "needs ../shared/data and /usr/share/darknet/data/person.jpg";
+  const cv::Rect face = cv::Rect(scene.face) & cv::Rect(0, 0, scene.image.cols, scene.image.rows);
+  const ObfuscatedImage whole = run("anonymize(classes=face)", scene.image);
+  EXPECT_LT(cv::countNonZero(whole.mask(face)), face.area() / 4) << "the whole-image pass misses the face";
+  const ObfuscatedImage tiled = run("anonymize(classes=face,tile=1280)", scene.image);
+  EXPECT_EQ(cv::countNonZero(tiled.mask(face)), face.area());
+  cv::Mat changed;
+  cv::absdiff(tiled.image, scene.image, changed);
+  cv::cvtColor(changed, changed, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::countNonZero(changed & ~tiled.mask), 0) << "nothing changes outside the regions";
+  EXPECT_GT(cv::countNonZero(changed(face)), face.area() / 2) << "the face is filled";
+  EXPECT_THROW(run("anonymize(tile=8)", scene.image), Error);
 }
 
 TEST(TextFilter, SegmentsKeepNoDetectableText) {

@@ -2,7 +2,10 @@
 
 #include <set>
 
+#include <opencv2/imgproc.hpp>
+
 #include "obscura/io/colmap_model.h"
+#include "obscura/io/image_codec.h"
 #include "obscura/testing/testing.h"
 
 namespace obscura::testing {
@@ -25,6 +28,19 @@ void write_model_subset(const std::filesystem::path& model_dir, const std::vecto
 std::filesystem::path fountain_dir() {
   const std::filesystem::path data = shared_data_dir();
   return data.empty() ? data : data / "strecha/fountain-P11";
+}
+
+SmallFaceScene small_face_scene() {
+  const std::filesystem::path person_photo = "/usr/share/darknet/data/person.jpg";
+  if (shared_data_dir().empty() || !std::filesystem::exists(person_photo)) return {};
+  SmallFaceScene scene;
+  cv::resize(read_image(shared_data_dir() / "lund/images/01.jpg"), scene.image, cv::Size(4000, 3000));
+  cv::Mat person;
+  cv::resize(read_image(person_photo), person, cv::Size(), 2.0, 2.0, cv::INTER_CUBIC);
+  const cv::Point origin(2400, 1800);
+  person.copyTo(scene.image(cv::Rect(origin, person.size())));
+  scene.face = cv::Rect2f(origin.x + 440.0f, origin.y + 206.0f, 46, 48);
+  return scene;
 }
 
 }  // namespace obscura::testing
