@@ -16,7 +16,7 @@ namespace obscura::cli {
 namespace {
 
 struct EvalArgs {
-  std::string images, model, map_model, protocol = "leave-one-out", obfuscation, query_obfuscation, features = "sift";
+  std::string images, model, map_model, map, protocol = "leave-one-out", obfuscation, query_obfuscation, features = "sift";
   std::string retrieval = "vlad", retrieval_source = "original", retrieval_features = "rootsift";
   std::string thresholds = "0.05,1;0.25,2;1,5", out, shard = "0/1";
   std::vector<std::string> settings, query_settings, feature_settings, retrieval_settings;
@@ -98,6 +98,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
   eval->add_option("--map-model", args->map_model,
                    "Reference poses and intrinsics for the map from this model instead of --model (an SfM model "
                    "aligned with `map align --out`); queries are still scored against --model");
+  eval->add_option("--map", args->map,
+                   "Map file shared between runs (default OUT/map.obscura): reused when built with the same "
+                   "settings, built when absent, an error when built otherwise");
   eval->add_option("--protocol", args->protocol,
                    "leave-one-out (each image against all others) or list:QUERIES.txt (listed images are queries, "
                    "the rest the map)")
@@ -148,6 +151,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
     options.images_dir = args->images;
     options.model_dir = args->model;
     options.map_model_dir = args->map_model;
+    options.map_path = args->map;
     options.protocol = args->protocol;
     options.map_obfuscation = scheme_from_options(args->obfuscation, args->settings, "--set");
     if (!args->query_obfuscation.empty() || !args->query_settings.empty()) {

@@ -147,14 +147,28 @@ TEST_F(EvalCliTest, MapModelProvidesTheReferencePoses) {
             1e-9);
 }
 
+// The shards share the whole run's map through --map; a run with other settings is refused
+// and leaves that map alone.
 TEST_F(EvalCliTest, ShardsMergeToTheUnshardedResult) {
-  const std::string common = cli_ + " eval" + scene_ + " --obfuscation canny --solver e5p1 --seed 4";
+  const fs::path shared_map = dir_ / "maps" / "canny.obscura";
+  const std::string common = cli_ + " eval" + scene_ + " --map " + shell_quote(shared_map.string()) +
+                             " --obfuscation canny --solver e5p1 --seed 4";
   ASSERT_EQ(run_command(common + " --out " + shell_quote((dir_ / "whole").string())).exit_code, 0);
+  ASSERT_TRUE(fs::exists(shared_map));
+  EXPECT_FALSE(fs::exists(dir_ / "whole" / "map.obscura"));
+  const auto built_at = fs::last_write_time(shared_map);
   for (int i = 0; i < 2; ++i) {
     const auto run = run_command(common + " --shard " + std::to_string(i) + "/2 --out " +
                                  shell_quote((dir_ / ("s" + std::to_string(i))).string()));
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
+  EXPECT_EQ(fs::last_write_time(shared_map), built_at) << "reused, not rebuilt";
+  const auto other = run_command(cli_ + " eval" + scene_ + " --map " + shell_quote(shared_map.string()) +
+                                 " --obfuscation original --out " + shell_quote((dir_ / "other").string()));
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE(other.output.find(shared_map.string() + ": this map was built with other settings"), std::string::npos)
+      << other.output;
+  EXPECT_EQ(fs::last_write_time(shared_map), built_at);
   const auto merged = run_command(cli_ + " eval merge --out " + shell_quote((dir_ / "merged").string()) + " " +
                                   shell_quote((dir_ / "s0").string()) + " " + shell_quote((dir_ / "s1").string()));
   ASSERT_EQ(merged.exit_code, 0) << merged.output;

@@ -142,6 +142,7 @@ nlohmann::json EvaluationOptions::to_json() const {
                          {"seed", seed}};
   if (!shard.whole()) json["shard"] = shard.to_string();
   if (!map_model_dir.empty()) json["map_model"] = map_model_dir.string();
+  if (!map_path.empty()) json["map"] = map_path.string();
   return json;
 }
 
@@ -176,7 +177,9 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
   }
 
   fs::create_directories(out_dir);
-  const fs::path map_path = out_dir / "map.obscura";
+  const bool shared_map = !options.map_path.empty();
+  const fs::path map_path = shared_map ? options.map_path : out_dir / "map.obscura";
+  if (shared_map && map_path.has_parent_path()) fs::create_directories(map_path.parent_path());
   MapBuildOptions build;
   build.images_dir = options.images_dir;
   build.model_dir = map_model_dir;
@@ -205,6 +208,11 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
                           existing, map_model,
                           make_extractor(options.features.extractor, options.features.params, options.models_dir)
                               ->signature());
+    if (!same && shared_map) {
+      fail("{}: this map was built with other settings (obfuscation, features, retrieval, seed, reference "
+           "poses or the set of references) than this evaluation; give another --map or remove it",
+           map_path.string());
+    }
     if (!same) fs::remove(map_path);
   }
   if (!fs::exists(map_path)) build_map(build, map_path, progress.map);

@@ -21,6 +21,10 @@ struct EvaluationOptions {
   // (an SfM reconstruction of the obfuscated images aligned with `obscura map align`);
   // empty: the ground truth. Queries are still scored against `model_dir`.
   std::filesystem::path map_model_dir;
+  // Where the map is kept; empty: `out_dir`/map.obscura. A map named here is shared between
+  // runs (solvers, thresholds, shards after it exists): reused when it was built with the
+  // same settings, built when absent, and never replaced: other settings are an error.
+  std::filesystem::path map_path;
   // "leave-one-out": every image is a query against a map of all the others;
   // "list:FILE": the images named in FILE (one per line) are queries, the map holds the rest.
   std::string protocol = "leave-one-out";
@@ -45,7 +49,7 @@ struct EvaluationProgress {
   ProgressCallback queries;
 };
 
-// Builds (or resumes) the map in `out_dir`/map.obscura, localizes the queries, and writes
+// Builds (or resumes) the map in `out_dir`/map.obscura (or `map_path`), localizes the queries, and writes
 // results.txt, metrics.json, details.json and report.html into `out_dir`. Each query's
 // details record what its obfuscated image costs to send ("query_bytes") and, with a
 // pose refinement, its errors before the refinement ("unrefined_error").
