@@ -75,8 +75,9 @@ for scene in "${scenes[@]}"; do
       [ -f "$dir/metrics.json" ] && continue
       echo "baseline: $scene $label $solver" >&2
       # shellcheck disable=SC2086  # options are words by design
+      # Both solvers localize against one map per method.
       "$bin" --quiet eval --images "$root/images" --model "$root/sparse" --features sift --solver "$solver" \
-        --jobs "$jobs" --out "$dir" $options | sed -n 2p >&2
+        --map "$out/$scene/$label/map.obscura" --jobs "$jobs" --out "$dir" $options | sed -n 2p >&2
     done
   done
 done
