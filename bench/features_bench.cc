@@ -6,11 +6,13 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "obscura/features/dot_products.h"
 #include "obscura/features/extractor.h"
 #include "obscura/features/matcher.h"
 #include "obscura/retrieval/retrieval_index.h"
@@ -145,6 +147,29 @@ BENCHMARK_CAPTURE(BM_MatchSynthetic, brute, std::string("brute"))
     ->Arg(5000)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_CAPTURE(BM_MatchSynthetic, flann, std::string("flann"))
     ->Arg(5000)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The descriptor dot products that dominate brute-force float matching: 8192 x 8192 SIFT-like
+// (whole numbers 0..255, 128-D), in blocks of 256 queries as the matcher runs them; the
+// portable kernel (Eigen's product in this -march-free build) is the baseline.
+void BM_DotProducts(benchmark::State& state, DotProductKernel kernel) {
+  constexpr int kCount = 8192, kDim = 128, kBlockRows = 256;
+  Random rng(9);
+  std::vector<float> queries(static_cast<size_t>(kCount) * kDim), database(queries.size());
+  for (float& value : queries) value = static_cast<float>(rng.uniform_index(256));
+  for (float& value : database) value = static_cast<float>(rng.uniform_index(256));
+  std::vector<float> block(static_cast<size_t>(kBlockRows) * kCount);
+  for (auto _ : state) {
+    const PackedDescriptors packed(database.data(), kCount, kDim, kernel);
+    for (int row0 = 0; row0 < kCount; row0 += kBlockRows) {
+      dot_products(queries.data() + static_cast<size_t>(row0) * kDim, kBlockRows, packed, block.data(), kCount);
+      benchmark::DoNotOptimize(block.data());
+    }
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * kCount * kCount * kDim * 1e-9 * state.iterations(),
+                                                 benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_DotProducts, fastest, DotProductKernel::kFastest)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DotProducts, portable, DotProductKernel::kPortable)->Unit(benchmark::kMillisecond);
 
 constexpr int kGlobalDim = 2048;  // EigenPlaces' descriptor length in the paper
 

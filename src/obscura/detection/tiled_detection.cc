@@ -40,7 +40,8 @@ Detection shifted(Detection detection, const cv::Point2f& offset) {
 std::vector<Detection> merge_pass(const std::vector<Detection>& detections, double merge_iou) {
   std::vector<size_t> order(detections.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return detections[a].score > detections[b].score; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return detections[a].score > detections[b].score; });
   std::vector<Detection> merged;
   for (const size_t index : order) {
     const Detection& candidate = detections[index];
@@ -98,7 +99,8 @@ std::vector<Detection> detect_tiled(const cv::Mat& image, const Detect& detect, 
   if (tiles.empty()) return found;
   for (const cv::Rect& tile : tiles) {
     for (Detection& detection : detect(image(tile))) {
-      found.push_back(shifted(std::move(detection), cv::Point2f(static_cast<float>(tile.x), static_cast<float>(tile.y))));
+      found.push_back(
+          shifted(std::move(detection), cv::Point2f(static_cast<float>(tile.x), static_cast<float>(tile.y))));
     }
   }
 

@@ -4,7 +4,6 @@
 #include "obscura/detection/tiled_detection.h"
 
 #include <gtest/gtest.h>
-
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/detection/face_detector.h"
@@ -67,7 +66,7 @@ std::vector<Detection> blob_detector(const cv::Mat& image) {
 
 TEST(DetectTiled, FindsSmallObjectsAndMergesLargeOnes) {
   cv::Mat image(2000, 3000, CV_8UC1, cv::Scalar(0));
-  const cv::Rect small(2100, 1500, 60, 60);  // 1.3 px at the whole-image scale, 6 px in a 640 tile
+  const cv::Rect small(2100, 1500, 60, 60);    // 1.3 px at the whole-image scale, 6 px in a 640 tile
   const cv::Rect large(500, 300, 1400, 1200);  // crosses tile borders
   image(small).setTo(255);
   image(large).setTo(255);

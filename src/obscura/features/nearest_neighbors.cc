@@ -10,12 +10,13 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/flann.hpp>
 
+#include "obscura/features/dot_products.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
 namespace {
 
-constexpr int kBlock = 256;  // query rows per distance block
+constexpr int kBlock = 48;  // query rows per distance block: 48 x 8192 floats stay in a 2 MB L2
 
 void offer(TwoNearest& entry, int index, float distance) {
   if (entry.best < 0 || distance < entry.best_distance) {
@@ -48,34 +49,141 @@ void scan_block(const T* distances, int rows, int cols, size_t stride, int row0,
   }
 }
 
-NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& database,
-                                       bool backward) {
+// The two nearest of a distance sequence in lexicographic order (distance, then index):
+// what a strict-comparison scan in index order keeps. Kept per SIMD lane and merged.
+struct NearestPair {
+  float best_distance = std::numeric_limits<float>::infinity();
+  float second_distance = std::numeric_limits<float>::infinity();
+  int best = -1;
+  int second = -1;
+
+  void offer(float distance, int index) {
+    const bool before_best = distance < best_distance || (distance == best_distance && index < best);
+    const bool before_second = distance < second_distance || (distance == second_distance && index < second);
+    if (best < 0 || before_best) {
+      second_distance = best_distance;
+      second = best;
+      best_distance = distance;
+      best = index;
+    } else if (second < 0 || before_second) {
+      second_distance = distance;
+      second = index;
+    }
+  }
+};
+
+// One row of squared distances |q - d|² = |q|² + |d|² - 2 q.d (clamped against rounding
+// below zero) from its dot products, in place, while folding it into every column's two
+// nearest rows (structure of arrays, so the loop is branch-free and vectorizes). `row` is
+// the query's index; rows arrive in increasing order, so strict comparisons keep the
+// lowest index on ties.
+[[gnu::target_clones("avx2", "default")]] void distances_and_columns(float* __restrict values, int columns,
+                                                                    float query_norm,
+                                                                    const float* __restrict database_norms,
+                                                                    int row, bool update_columns,
+                                                                    float* __restrict best_distance,
+                                                                    int* __restrict best,
+                                                                    float* __restrict second_distance,
+                                                                    int* __restrict second) {
+  for (int c = 0; c < columns; ++c) values[c] = std::max(0.0f, query_norm + database_norms[c] - 2 * values[c]);
+  if (!update_columns) return;
+  // After the first rows few values beat a column's second nearest: test a chunk first and
+  // skip it (no stores) when none does.
+  constexpr int kChunk = 16;
+  const auto update = [&](int c) {
+    const float d = values[c];
+    const bool before_best = d < best_distance[c];
+    const bool before_second = d < second_distance[c];
+    second_distance[c] = before_best ? best_distance[c] : (before_second ? d : second_distance[c]);
+    second[c] = before_best ? best[c] : (before_second ? row : second[c]);
+    best_distance[c] = before_best ? d : best_distance[c];
+    best[c] = before_best ? row : best[c];
+  };
+  int c0 = 0;
+  for (; c0 + kChunk <= columns; c0 += kChunk) {
+    int any = 0;
+    for (int c = c0; c < c0 + kChunk; ++c) any |= values[c] < second_distance[c];
+    if (!any) continue;
+    for (int c = c0; c < c0 + kChunk; ++c) update(c);
+  }
+  for (; c0 < columns; ++c0) update(c0);
+}
+
+// The two nearest columns of one row: eight interleaved scans, then merged.
+[[gnu::target_clones("avx2", "default")]] NearestPair row_two_nearest(const float* __restrict values, int columns) {
+  constexpr int kLanes = 8;
+  float best_distance[kLanes], second_distance[kLanes];
+  int best[kLanes], second[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    best_distance[l] = second_distance[l] = std::numeric_limits<float>::infinity();
+    best[l] = second[l] = -1;
+  }
+  int c = 0;
+  for (; c + kLanes <= columns; c += kLanes) {
+    // Most chunks hold nothing nearer than the lanes' second nearest.
+    int any = 0;
+    for (int l = 0; l < kLanes; ++l) any |= values[c + l] < second_distance[l];
+    if (!any) continue;
+    for (int l = 0; l < kLanes; ++l) {
+      const float d = values[c + l];
+      const bool before_best = d < best_distance[l];
+      const bool before_second = d < second_distance[l];
+      second_distance[l] = before_best ? best_distance[l] : (before_second ? d : second_distance[l]);
+      second[l] = before_best ? best[l] : (before_second ? c + l : second[l]);
+      best_distance[l] = before_best ? d : best_distance[l];
+      best[l] = before_best ? c + l : best[l];
+    }
+  }
+  NearestPair nearest;
+  for (int l = 0; l < kLanes; ++l) {
+    if (best[l] >= 0) nearest.offer(best_distance[l], best[l]);
+    if (second[l] >= 0) nearest.offer(second_distance[l], second[l]);
+  }
+  for (; c < columns; ++c) nearest.offer(values[c], c);
+  return nearest;
+}
+
+// Squared distances rank the same as distances: roots of the two survivors only. A missing
+// neighbour keeps index -1 and distance 0.
+TwoNearest to_two_nearest(float best_distance, int best, float second_distance, int second) {
+  TwoNearest entry;
+  entry.best = best;
+  entry.second = second;
+  entry.best_distance = best >= 0 ? std::sqrt(best_distance) : 0.0f;
+  entry.second_distance = second >= 0 ? std::sqrt(second_distance) : 0.0f;
+  return entry;
+}
+
+NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& database, bool backward) {
   using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::Map<const RowMatrix> q(queries.ptr<float>(), queries.rows, queries.cols);
-  const Eigen::Map<const RowMatrix> db(database.ptr<float>(), database.rows, database.cols);
-  const Eigen::VectorXf q_norms = q.rowwise().squaredNorm();
-  const Eigen::VectorXf db_norms = db.rowwise().squaredNorm();
+  const Eigen::VectorXf query_norms =
+      Eigen::Map<const RowMatrix>(queries.ptr<float>(), queries.rows, queries.cols).rowwise().squaredNorm();
+  const Eigen::VectorXf database_norms =
+      Eigen::Map<const RowMatrix>(database.ptr<float>(), database.rows, database.cols).rowwise().squaredNorm();
+  const int columns = database.rows;
+  std::vector<float> best_distance(columns, std::numeric_limits<float>::infinity()), second_distance = best_distance;
+  std::vector<int> best(columns, -1), second(columns, -1);
 
   NeighborSearchResult result;
   result.forward.resize(queries.rows);
-  if (backward) result.backward.resize(database.rows);
-  RowMatrix block;
+  const PackedDescriptors packed(database.ptr<float>(), database.rows, database.cols);
+  std::vector<float> block(static_cast<size_t>(std::min(kBlock, queries.rows)) * columns);
   for (int row0 = 0; row0 < queries.rows; row0 += kBlock) {
     const int rows = std::min(kBlock, queries.rows - row0);
-    block.noalias() = q.middleRows(row0, rows) * db.transpose();
+    dot_products(queries.ptr<float>(row0), rows, packed, block.data(), static_cast<size_t>(columns));
     for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < database.rows; ++c) {
-        // |a - b|² from the Gram matrix, clamped against rounding below zero.
-        block(r, c) = std::max(0.0f, q_norms[row0 + r] + db_norms[c] - 2 * block(r, c));
-      }
+      float* values = block.data() + static_cast<size_t>(r) * columns;
+      distances_and_columns(values, columns, query_norms[row0 + r], database_norms.data(), row0 + r, backward,
+                            best_distance.data(), best.data(), second_distance.data(), second.data());
+      const NearestPair nearest = row_two_nearest(values, columns);
+      result.forward[row0 + r] =
+          to_two_nearest(nearest.best_distance, nearest.best, nearest.second_distance, nearest.second);
     }
-    scan_block(block.data(), rows, database.rows, database.rows, row0, result, backward);
   }
-  // Squared distances rank the same; take roots of the survivors only.
-  for (std::vector<TwoNearest>* side : {&result.forward, &result.backward}) {
-    for (TwoNearest& entry : *side) {
-      entry.best_distance = std::sqrt(entry.best_distance);
-      entry.second_distance = std::sqrt(entry.second_distance);
+  if (backward) {
+    result.backward.resize(columns);
+    for (int c = 0; c < columns; ++c) {
+      result.backward[c] = to_two_nearest(best_distance[c], best[c], second_distance[c], second[c]);
     }
   }
   return result;

@@ -38,9 +38,8 @@ constexpr uint8_t kWeak = 0, kNotEdge = 1, kEdge = 2;
 [[gnu::target_clones("avx2", "default")]] void suppress_row(const int16_t* __restrict previous,
                                                             const int16_t* __restrict current,
                                                             const int16_t* __restrict next,
-                                                            const int16_t* __restrict dx,
-                                                            const int16_t* __restrict dy, int width, int low,
-                                                            int high, uint8_t* __restrict map_row) {
+                                                            const int16_t* __restrict dx, const int16_t* __restrict dy,
+                                                            int width, int low, int high, uint8_t* __restrict map_row) {
   constexpr int kShift = 15;
   constexpr int kTan22 = 13573;  // round(tan(22.5°) * 2^15)
   for (int x = 0; x < width; ++x) {
@@ -68,16 +67,14 @@ constexpr uint8_t kWeak = 0, kNotEdge = 1, kEdge = 2;
   }
 }
 
-[[gnu::target_clones("avx2", "default")]] void paint_row(const uint8_t* __restrict map, int width,
-                                                         uint8_t edge_value, uint8_t background_value,
-                                                         uint8_t* __restrict target) {
+[[gnu::target_clones("avx2", "default")]] void paint_row(const uint8_t* __restrict map, int width, uint8_t edge_value,
+                                                         uint8_t background_value, uint8_t* __restrict target) {
   for (int x = 0; x < width; ++x) target[x] = map[x] == kEdge ? edge_value : background_value;
 }
 
 }  // namespace
 
-cv::Mat canny_edges_l1(const cv::Mat& grey, double low, double high, uint8_t edge_value,
-                       uint8_t background_value) {
+cv::Mat canny_edges_l1(const cv::Mat& grey, double low, double high, uint8_t edge_value, uint8_t background_value) {
   if (grey.empty() || grey.type() != CV_8UC1) fail("canny: expected a non-empty 8-bit grey image");
   if (!(low >= 0 && high >= low)) fail("canny: thresholds must satisfy 0 <= low <= high (got {}, {})", low, high);
   const int low_threshold = static_cast<int>(std::floor(low));

@@ -71,20 +71,17 @@ TileLut tile_mapping(std::array<int, kLevels> histogram, int clip, int tile_pixe
 // the four mappings (top-left, top-right, bottom-left, bottom-right bytes); `column_run`
 // selects the run and `weight_right` the horizontal weight of each column. The arithmetic
 // and its order match OpenCV's so results are identical.
-[[gnu::target_clones("avx2", "default")]] void blend_row(const uint8_t* __restrict source,
-                                                         uint8_t* __restrict target, int width,
-                                                         const uint32_t* __restrict packed,
+[[gnu::target_clones("avx2", "default")]] void blend_row(const uint8_t* __restrict source, uint8_t* __restrict target,
+                                                         int width, const uint32_t* __restrict packed,
                                                          const int* __restrict column_offset,
-                                                         const float* __restrict weight_right,
-                                                         float weight_bottom) {
+                                                         const float* __restrict weight_right, float weight_bottom) {
   const float weight_top = 1.0f - weight_bottom;
   for (int x = 0; x < width; ++x) {
     const uint32_t entry = packed[column_offset[x] + source[x]];
     const float right = weight_right[x];
     const float left = 1.0f - right;
     const float top = static_cast<float>(entry & 0xff) * left + static_cast<float>((entry >> 8) & 0xff) * right;
-    const float bottom =
-        static_cast<float>((entry >> 16) & 0xff) * left + static_cast<float>(entry >> 24) * right;
+    const float bottom = static_cast<float>((entry >> 16) & 0xff) * left + static_cast<float>(entry >> 24) * right;
     const float value = top * weight_top + bottom * weight_bottom;
     // Round half to even like cvRound, by the float-addition trick so it vectorizes; the
     // blend stays within 0..255.

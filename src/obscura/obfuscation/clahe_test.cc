@@ -4,7 +4,6 @@
 #include "obscura/obfuscation/clahe.h"
 
 #include <gtest/gtest.h>
-
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/io/image_codec.h"

@@ -1,0 +1,97 @@
+// The blocked dot-product kernel against a plain double-precision loop: exact on
+// integer-valued descriptors (as OpenCV's SIFT gives), close on arbitrary floats, at sizes
+// that leave partial tiles and panels.
+
+#include "obscura/features/dot_products.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "obscura/features/extractor.h"
+#include "obscura/io/image_codec.h"
+#include "obscura/testing/scenes.h"
+#include "obscura/testing/testing.h"
+#include "obscura/util/random.h"
+
+namespace obscura {
+namespace {
+
+std::vector<float> random_rows(Random& random, int count, int dim, bool integers) {
+  std::vector<float> rows(static_cast<size_t>(count) * dim);
+  for (float& value : rows) {
+    value = integers ? static_cast<float>(random.uniform_index(256)) : static_cast<float>(random.normal());
+  }
+  return rows;
+}
+
+double reference_dot(const float* a, const float* b, int dim) {
+  double sum = 0;
+  for (int k = 0; k < dim; ++k) sum += static_cast<double>(a[k]) * b[k];
+  return sum;
+}
+
+TEST(DotProducts, ExactOnIntegerDescriptorsAtAnySize) {
+  Random random(11);
+  for (const auto& [queries, database, dim] : {std::tuple{256, 300, 128}, std::tuple{7, 16, 128},
+                                               std::tuple{13, 33, 64}, std::tuple{1, 1, 1}, std::tuple{5, 17, 3}}) {
+    const std::vector<float> q = random_rows(random, queries, dim, true);
+    const std::vector<float> db = random_rows(random, database, dim, true);
+    for (const DotProductKernel kernel : {DotProductKernel::kFastest, DotProductKernel::kPortable}) {
+      const PackedDescriptors packed(db.data(), database, dim, kernel);
+      // A wider output than needed: the kernel must write exactly its columns.
+      const size_t stride = static_cast<size_t>(database) + 5;
+      std::vector<float> out(static_cast<size_t>(queries) * stride, -1.0f);
+      dot_products(q.data(), queries, packed, out.data(), stride);
+      for (int i = 0; i < queries; ++i) {
+        for (int j = 0; j < database; ++j) {
+          ASSERT_EQ(out[i * stride + j],
+                    reference_dot(&q[static_cast<size_t>(i) * dim], &db[static_cast<size_t>(j) * dim], dim))
+              << queries << "x" << database << "x" << dim << " at " << i << "," << j;
+        }
+        for (size_t j = database; j < stride; ++j) ASSERT_EQ(out[i * stride + j], -1.0f) << "wrote past its columns";
+      }
+    }
+  }
+}
+
+TEST(DotProducts, CloseOnArbitraryFloats) {
+  Random random(5);
+  const int queries = 50, database = 70, dim = 64;
+  const std::vector<float> q = random_rows(random, queries, dim, false);
+  const std::vector<float> db = random_rows(random, database, dim, false);
+  const PackedDescriptors packed(db.data(), database, dim);
+  std::vector<float> out(static_cast<size_t>(queries) * database);
+  dot_products(q.data(), queries, packed, out.data(), database);
+  for (int i = 0; i < queries; ++i) {
+    for (int j = 0; j < database; ++j) {
+      EXPECT_NEAR(out[i * database + j],
+                  reference_dot(&q[static_cast<size_t>(i) * dim], &db[static_cast<size_t>(j) * dim], dim), 1e-4);
+    }
+  }
+}
+
+// What makes the SIFT path exact: OpenCV's SIFT descriptors hold whole numbers 0..255, and
+// their dot products stay below 2^24, where floats count exactly in any summation order.
+TEST(DotProducts, SiftDescriptorsAreSmallWholeNumbers) {
+  OBSCURA_REQUIRE_DATA();
+  cv::Mat image = read_image(testing::fountain_dir() / "images/0005.jpg");
+  const Features features = make_extractor("sift", Params(), "")->extract(image);
+  ASSERT_GT(features.descriptors.rows, 1000);
+  ASSERT_EQ(features.descriptors.type(), CV_32F);
+  for (int r = 0; r < features.descriptors.rows; ++r) {
+    const float* row = features.descriptors.ptr<float>(r);
+    double norm = 0;
+    for (int k = 0; k < features.descriptors.cols; ++k) {
+      ASSERT_EQ(row[k], std::round(row[k]));
+      ASSERT_GE(row[k], 0);
+      ASSERT_LE(row[k], 255);
+      norm += static_cast<double>(row[k]) * row[k];
+    }
+    ASSERT_LT(norm, 1 << 24);  // bounds every dot product (Cauchy-Schwarz)
+  }
+}
+
+}  // namespace
+}  // namespace obscura
