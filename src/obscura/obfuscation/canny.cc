@@ -39,7 +39,7 @@ cv::Mat canny_edges(const cv::Mat& image, const CannyOptions& options) {
   options.check();
   // Intermediate images are kept per thread: at 1600x1200 fresh ones cost a third of the
   // run time in page faults.
-  thread_local cv::Mat grey_buffer, equalized_buffer, smoothed_buffer;
+  thread_local cv::Mat grey_buffer, equalized_buffer;
   cv::Mat grey = image;
   if (image.channels() != 1) {
     cv::cvtColor(image, grey_buffer, cv::COLOR_BGR2GRAY);
@@ -50,8 +50,13 @@ cv::Mat canny_edges(const cv::Mat& image, const CannyOptions& options) {
     clahe_equalize(grey, options.clahe_clip, options.clahe_tiles, options.clahe_tiles, equalized_buffer);
     equalized = equalized_buffer;
   }
-  cv::GaussianBlur(equalized, smoothed_buffer, cv::Size(3, 3), 0);
-  return canny_edges_l1(smoothed_buffer, options.low, options.high, /*edge_value=*/0, /*background_value=*/255);
+  CannyEdgeOptions edges;
+  edges.low = options.low;
+  edges.high = options.high;
+  edges.gaussian_3x3 = true;
+  edges.edge_value = 0;
+  edges.background_value = 255;
+  return canny_edges_l1(equalized, edges);
 }
 
 namespace {

@@ -67,6 +67,24 @@ constexpr uint8_t kWeak = 0, kNotEdge = 1, kEdge = 2;
   }
 }
 
+// One row of the 3x3 Gaussian from its three source rows (reflect-101 across the top and
+// bottom is the caller's choice of rows): column sums [1 2 1], reflected at both ends, then
+// [1 2 1] across, (sum + 8) / 16 in integers, as OpenCV's fixed-point 8-bit path rounds.
+[[gnu::target_clones("avx2", "default")]] void gaussian_row(const uint8_t* __restrict above,
+                                                            const uint8_t* __restrict centre,
+                                                            const uint8_t* __restrict below, int width,
+                                                            uint16_t* __restrict column_sums,
+                                                            uint8_t* __restrict target) {
+  for (int x = 0; x < width; ++x) {
+    column_sums[x + 1] = static_cast<uint16_t>(above[x] + 2 * centre[x] + below[x]);
+  }
+  column_sums[0] = column_sums[width > 1 ? 2 : 1];
+  column_sums[width + 1] = column_sums[width > 1 ? width - 1 : 1];
+  for (int x = 0; x < width; ++x) {
+    target[x] = static_cast<uint8_t>((column_sums[x] + 2 * column_sums[x + 1] + column_sums[x + 2] + 8) >> 4);
+  }
+}
+
 [[gnu::target_clones("avx2", "default")]] void paint_row(const uint8_t* __restrict map, int width, uint8_t edge_value,
                                                          uint8_t background_value, uint8_t* __restrict target) {
   for (int x = 0; x < width; ++x) target[x] = map[x] == kEdge ? edge_value : background_value;
@@ -74,7 +92,8 @@ constexpr uint8_t kWeak = 0, kNotEdge = 1, kEdge = 2;
 
 }  // namespace
 
-cv::Mat canny_edges_l1(const cv::Mat& grey, double low, double high, uint8_t edge_value, uint8_t background_value) {
+cv::Mat canny_edges_l1(const cv::Mat& grey, const CannyEdgeOptions& options) {
+  const double low = options.low, high = options.high;
   if (grey.empty() || grey.type() != CV_8UC1) fail("canny: expected a non-empty 8-bit grey image");
   if (!(low >= 0 && high >= low)) fail("canny: thresholds must satisfy 0 <= low <= high (got {}, {})", low, high);
   const int low_threshold = static_cast<int>(std::floor(low));
@@ -87,22 +106,37 @@ cv::Mat canny_edges_l1(const cv::Mat& grey, double low, double high, uint8_t edg
   // The buffers are kept per thread: allocating a fresh edge map for every image costs more
   // in page faults than the suppression itself.
   thread_local std::vector<uint8_t> source_rows, map;
+  thread_local std::vector<uint16_t> column_sums;
   thread_local std::vector<int16_t> dx_rows, dy_rows, magnitude_rows;
   thread_local std::vector<uint8_t*> stack;
   source_rows.resize(3 * map_step);
+  if (options.gaussian_3x3) column_sums.resize(map_step);
   dx_rows.resize(3 * static_cast<size_t>(width));
   dy_rows.resize(3 * static_cast<size_t>(width));
   magnitude_rows.assign(4 * map_step, 0);
   const int16_t* zero_magnitude = magnitude_rows.data() + 3 * map_step;
-  map.assign(map_step * (static_cast<size_t>(height) + 2), kNotEdge);
+  // Suppression writes every interior pixel; only the frame needs its class here.
+  map.resize(map_step * (static_cast<size_t>(height) + 2));
+  std::memset(map.data(), kNotEdge, map_step);
+  std::memset(map.data() + (static_cast<size_t>(height) + 1) * map_step, kNotEdge, map_step);
+  for (int y = 1; y <= height; ++y) {
+    map[static_cast<size_t>(y) * map_step] = kNotEdge;
+    map[static_cast<size_t>(y) * map_step + width + 1] = kNotEdge;
+  }
   stack.clear();
 
   const auto padded_source = [&](int y) {
     uint8_t* row = source_rows.data() + static_cast<size_t>(y % 3) * map_step;
-    const uint8_t* pixels = grey.ptr<uint8_t>(y);
-    std::memcpy(row + 1, pixels, width);
-    row[0] = pixels[0];
-    row[width + 1] = pixels[width - 1];
+    if (options.gaussian_3x3) {
+      const auto reflected = [&](int r) {
+        return grey.ptr<uint8_t>(r < 0 ? std::min(1, height - 1) : r >= height ? std::max(height - 2, 0) : r);
+      };
+      gaussian_row(reflected(y - 1), grey.ptr<uint8_t>(y), reflected(y + 1), width, column_sums.data(), row + 1);
+    } else {
+      std::memcpy(row + 1, grey.ptr<uint8_t>(y), width);
+    }
+    row[0] = row[1];
+    row[width + 1] = row[width];
   };
   const auto source_row = [&](int y) {
     return source_rows.data() + static_cast<size_t>(std::clamp(y, 0, height - 1) % 3) * map_step;
@@ -162,8 +196,8 @@ cv::Mat canny_edges_l1(const cv::Mat& grey, double low, double high, uint8_t edg
 
   cv::Mat edges(grey.size(), CV_8UC1);
   for (int y = 0; y < height; ++y) {
-    paint_row(map.data() + (static_cast<size_t>(y) + 1) * map_step + 1, width, edge_value, background_value,
-              edges.ptr<uint8_t>(y));
+    paint_row(map.data() + (static_cast<size_t>(y) + 1) * map_step + 1, width, options.edge_value,
+              options.background_value, edges.ptr<uint8_t>(y));
   }
   return edges;
 }

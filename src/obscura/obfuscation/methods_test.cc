@@ -102,6 +102,22 @@ TEST(Methods, EveryMethodKeepsSizeAndTypeOnColourAndGrey) {
   EXPECT_NE(error_of([&] { run("blur", deep); }).find("16-bit"), std::string::npos);
 }
 
+// Our CLAHE + fused Gaussian + Canny against the same pipeline of OpenCV calls.
+TEST(Methods, CannyEqualsOpenCvsPipeline) {
+  OBSCURA_REQUIRE_DATA();
+  const cv::Mat image = lund_image();
+  cv::Mat grey, equalized, smoothed, edges;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  cv::createCLAHE(2.0, cv::Size(8, 8))->apply(grey, equalized);
+  cv::GaussianBlur(equalized, smoothed, cv::Size(3, 3), 0);
+  cv::Canny(smoothed, edges, 100, 200, 3, /*L2gradient=*/false);
+  const cv::Mat expected = 255 - edges;
+  EXPECT_TRUE(identical(run("canny", image).image, expected));
+  cv::Mat other;
+  cv::Canny(smoothed, other, 60, 150, 3, false);
+  EXPECT_TRUE(identical(run("canny(low=60,high=150)", image).image, 255 - other));
+}
+
 TEST(Methods, FastBlurMatchesTheFullConvolution) {
   OBSCURA_REQUIRE_DATA();
   const cv::Mat image = lund_image();
