@@ -12,6 +12,7 @@
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
 #include "obscura/localization/guided_matching.h"
+#include "obscura/localization/guided_tracks.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/map_config.h"
 #include "obscura/localization/query_tracks.h"
@@ -162,6 +163,7 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"e5p1_min_track_agreement", e5p1_min_track_agreement},
           {"e5p1_min_tracks", e5p1_min_tracks},
           {"e5p1_track_refinement", e5p1_track_refinement},
+          {"e5p1_guided_tracks", e5p1_guided_tracks},
           {"guided_rounds", guided_rounds},
           {"guided_max_epipolar_distance_px", guided_max_epipolar_distance_px},
           {"guided_ratio", guided_ratio}};
@@ -192,6 +194,7 @@ nlohmann::json LocalizationResult::to_json() const {
   if (num_points3D > 0) json["points3D"] = num_points3D;
   if (!refinement.is_null()) json["refinement"] = refinement;
   if (num_tracks_agreeing > 0) json["tracks_agreeing"] = num_tracks_agreeing;
+  if (tracks_from_guided_matching) json["guided_tracks"] = true;
   return json;
 }
 
@@ -224,6 +227,11 @@ struct Localizer::Impl {
                 const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_e5p1(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                      const LocalizeOptions& options, LocalizationResult* result) const;
+  // E5+1: triangulated query points refine the pose (e5p1_track_refinement) and check it
+  // (e5p1_min_track_agreement); false when there are too few or they reject the pose
+  // (result says why when the check is on).
+  bool refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points, const Rigid3d& e5p1_pose,
+                          const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                    const LocalizeOptions& options, LocalizationResult* result) const;
   void refine_with_segments(const QueryInput& query, const cv::Mat& query_labels,
@@ -365,7 +373,7 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
   result->cam_from_world = estimate.cam_from_world;
   if (!estimate.success || (options.e5p1_min_track_agreement <= 0 && !options.e5p1_track_refinement)) return;
 
-  // The track check, on the pose's inlier matches only: outliers would add tracks that
+  // The tracks, from the pose's inlier matches only: outliers would add tracks that
   // disagree with any pose.
   std::vector<QueryObservation> observations;
   std::vector<PosedReference> posed;
@@ -379,19 +387,47 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
                               match.confidence});
     }
   }
-  const std::vector<QueryPoint3D> points =
-      triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), posed,
-                               {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
-  result->num_points3D = static_cast<int>(points.size());
-  if (static_cast<int>(points.size()) < options.e5p1_min_tracks) {
-    // Matches seen in one reference only: the scale rests on a handful of matches.
-    if (options.e5p1_min_track_agreement > 0) {
-      result->localized = false;
-      result->reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
-                                   points.size(), options.e5p1_min_tracks);
-    }
+  const auto triangulate = [&] {
+    return triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), posed,
+                                    {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
+  };
+  if (refine_with_tracks(query, triangulate(), estimate.cam_from_world, options, result) ||
+      !options.e5p1_guided_tracks) {
     return;
   }
+  // Too few inliers reach two references, or their points disagree with the pose: match
+  // again along the E5+1 pose's epipolar lines (see guided_tracks.h for why that does not
+  // inherit its scale) and triangulate the completed tracks.
+  std::vector<GuidedReference> guided_references;
+  for (const Candidate& candidate : candidates) {
+    const LoadedReference& reference = references[candidate.reference];
+    guided_references.push_back({&reference.camera, reference.cam_from_world, &reference.features});
+  }
+  const std::vector<QueryObservation> guided =
+      match_tracks_along_epipolar_lines(features, query.camera, estimate.cam_from_world, guided_references,
+                                        options.guided_matching(), options.matches_per_pair);
+  observations.insert(observations.end(), guided.begin(), guided.end());
+  result->localized = true;
+  result->reason.clear();
+  result->cam_from_world = estimate.cam_from_world;
+  result->tracks_from_guided_matching = true;
+  refine_with_tracks(query, triangulate(), estimate.cam_from_world, options, result);
+}
+
+bool Localizer::Impl::refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points,
+                                         const Rigid3d& e5p1_pose, const LocalizeOptions& options,
+                                         LocalizationResult* result) const {
+  result->num_points3D = static_cast<int>(points.size());
+  result->num_tracks_agreeing = 0;
+  if (static_cast<int>(points.size()) < options.e5p1_min_tracks) {
+    // Matches seen in one reference only: the scale rests on a handful of matches.
+    if (options.e5p1_min_track_agreement <= 0) return false;
+    result->localized = false;
+    result->reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
+                                 points.size(), options.e5p1_min_tracks);
+    return false;
+  }
+  result->cam_from_world = e5p1_pose;
   if (options.e5p1_track_refinement) {
     const PoseEstimate refined =
         estimate_pose_from_points(query.camera, points, options, std::min(options.min_inliers, options.e5p1_min_tracks));
@@ -410,7 +446,9 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
     result->reason = fmt::format(
         "pose rejected: {} of the {} query points triangulated from the references reproject within {} px", agreeing,
         points.size(), options.max_reprojection_error_px);
+    return false;
   }
+  return true;
 }
 
 void Localizer::Impl::estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates,

@@ -63,6 +63,10 @@ struct LocalizeOptions {
   // E5+1: when at least e5p1_min_tracks such points exist, re-estimate the pose from them
   // by P3P LO-RANSAC (the E5+1 inliers filter the matches, the points fix the scale).
   bool e5p1_track_refinement = true;
+  // E5+1: when the inlier tracks are too few or reject the pose, match the query again
+  // along the E5+1 pose's epipolar lines in every reference (guided_tracks.h), add those
+  // matches to the tracks and refine and check once more.
+  bool e5p1_guided_tracks = true;
   // Rounds of guided matching: the pose found so far predicts each reference's epipolar
   // lines, the query is matched again along them and the pose estimated again.
   int guided_rounds = 0;
@@ -103,6 +107,7 @@ struct LocalizationResult {
   int num_inliers = 0;
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
   int num_tracks_agreeing = 0;   // E5+1 with the track check: tracks the pose reprojects
+  bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
   std::vector<ReferenceOutcome> references;
   StageTimings timings;
   cv::Mat obfuscated_query;      // the image the query was matched as

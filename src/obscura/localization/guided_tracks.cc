@@ -1,0 +1,32 @@
+#include "obscura/localization/guided_tracks.h"
+
+#include "obscura/util/error.h"
+
+namespace obscura {
+
+std::vector<QueryObservation> match_tracks_along_epipolar_lines(const Features& query, const Camera& query_camera,
+                                                                const Rigid3d& query_from_world,
+                                                                const std::vector<GuidedReference>& references,
+                                                                const GuidedMatchingOptions& options,
+                                                                int max_matches_per_reference) {
+  std::vector<QueryObservation> observations;
+  for (size_t r = 0; r < references.size(); ++r) {
+    const GuidedReference& reference = references[r];
+    if (reference.camera == nullptr || reference.features == nullptr) {
+      fail("guided tracks: reference {} has no camera or no features", r);
+    }
+    std::vector<Match> matches =
+        match_along_epipolar_lines(query, query_camera, query_from_world, *reference.features, *reference.camera,
+                                   reference.cam_from_world, options);
+    keep_most_confident(matches, max_matches_per_reference);
+    for (const Match& match : matches) {
+      const Keypoint& q = query.keypoints[match.query];
+      const Keypoint& k = reference.features->keypoints[match.reference];
+      observations.push_back({static_cast<int>(r), Eigen::Vector2d(q.x, q.y), Eigen::Vector2d(k.x, k.y), match.query,
+                              match.confidence});
+    }
+  }
+  return observations;
+}
+
+}  // namespace obscura
