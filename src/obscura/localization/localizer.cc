@@ -228,9 +228,13 @@ struct Localizer::Impl {
   void estimate_e5p1(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                      const LocalizeOptions& options, LocalizationResult* result) const;
   // E5+1: triangulated query points refine the pose (e5p1_track_refinement) and check it
-  // (e5p1_min_track_agreement); false when there are too few or they reject the pose
-  // (result says why when the check is on).
-  bool refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points, const Rigid3d& e5p1_pose,
+  // (e5p1_min_track_agreement); not accepted when there are too few or they reject the
+  // pose (result says why when the check is on).
+  struct TrackVerdict {
+    bool accepted = false;
+    bool refined = false;  // P3P on the points gave result->cam_from_world
+  };
+  TrackVerdict refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points, const Rigid3d& e5p1_pose,
                           const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                    const LocalizeOptions& options, LocalizationResult* result) const;
@@ -387,51 +391,68 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
                               match.confidence});
     }
   }
-  const auto triangulate = [&] {
-    return triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), posed,
+  const auto triangulate = [&](const std::vector<QueryObservation>& tracked) {
+    return triangulate_query_tracks(build_query_tracks(tracked, options.merge_radius_px), posed,
                                     {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
   };
-  if (refine_with_tracks(query, triangulate(), estimate.cam_from_world, options, result) ||
+  if (refine_with_tracks(query, triangulate(observations), estimate.cam_from_world, options, result).accepted ||
       !options.e5p1_guided_tracks) {
     return;
   }
   // Too few inliers reach two references, or their points disagree with the pose: match
-  // again along the E5+1 pose's epipolar lines (see guided_tracks.h for why that does not
-  // inherit its scale) and triangulate the completed tracks.
+  // again along the pose's epipolar lines (see guided_tracks.h for why that does not
+  // inherit E5+1's scale) and triangulate the completed tracks. A second round matches
+  // along the lines of the pose those points gave, whose scale no longer comes from E5+1.
   std::vector<GuidedReference> guided_references;
   for (const Candidate& candidate : candidates) {
     const LoadedReference& reference = references[candidate.reference];
     guided_references.push_back({&reference.camera, reference.cam_from_world, &reference.features});
   }
-  const std::vector<QueryObservation> guided =
-      match_tracks_along_epipolar_lines(features, query.camera, estimate.cam_from_world, guided_references,
-                                        options.guided_matching(), options.matches_per_pair);
-  observations.insert(observations.end(), guided.begin(), guided.end());
-  result->localized = true;
-  result->reason.clear();
-  result->cam_from_world = estimate.cam_from_world;
   result->tracks_from_guided_matching = true;
-  refine_with_tracks(query, triangulate(), estimate.cam_from_world, options, result);
+  Rigid3d guide = estimate.cam_from_world;
+  for (int round = 0; round < 2; ++round) {
+    std::vector<QueryObservation> completed = observations;
+    const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
+        features, query.camera, guide, guided_references, options.guided_matching(), options.matches_per_pair);
+    completed.insert(completed.end(), guided.begin(), guided.end());
+    // Two references triangulate any pair of matches on the query ray's epipolar lines
+    // when their centres and the query's are nearly collinear (the layout that makes the
+    // scale weak), so a wrong guided match still gives a point, and the share of points
+    // agreeing with the right pose would mean little. A third reference that sees the
+    // point where the first two put it does not depend on the query: only such points
+    // are kept.
+    std::vector<QueryPoint3D> points = triangulate(completed);
+    std::erase_if(points, [](const QueryPoint3D& point) { return point.references.size() < 3; });
+    result->localized = true;
+    result->reason.clear();
+    const TrackVerdict verdict = refine_with_tracks(query, points, estimate.cam_from_world, options, result);
+    if (verdict.accepted || !verdict.refined) return;
+    guide = result->cam_from_world;
+  }
 }
 
-bool Localizer::Impl::refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points,
-                                         const Rigid3d& e5p1_pose, const LocalizeOptions& options,
-                                         LocalizationResult* result) const {
+Localizer::Impl::TrackVerdict Localizer::Impl::refine_with_tracks(const QueryInput& query,
+                                                                   const std::vector<QueryPoint3D>& points,
+                                                                   const Rigid3d& e5p1_pose,
+                                                                   const LocalizeOptions& options,
+                                                                   LocalizationResult* result) const {
   result->num_points3D = static_cast<int>(points.size());
   result->num_tracks_agreeing = 0;
   if (static_cast<int>(points.size()) < options.e5p1_min_tracks) {
     // Matches seen in one reference only: the scale rests on a handful of matches.
-    if (options.e5p1_min_track_agreement <= 0) return false;
+    if (options.e5p1_min_track_agreement <= 0) return {};
     result->localized = false;
     result->reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
                                  points.size(), options.e5p1_min_tracks);
-    return false;
+    return {};
   }
+  TrackVerdict verdict;
   result->cam_from_world = e5p1_pose;
   if (options.e5p1_track_refinement) {
     const PoseEstimate refined =
         estimate_pose_from_points(query.camera, points, options, std::min(options.min_inliers, options.e5p1_min_tracks));
     if (refined.success) result->cam_from_world = refined.cam_from_world;
+    verdict.refined = refined.success;
   }
   int agreeing = 0;
   const double max_error2 = options.max_reprojection_error_px * options.max_reprojection_error_px;
@@ -446,9 +467,10 @@ bool Localizer::Impl::refine_with_tracks(const QueryInput& query, const std::vec
     result->reason = fmt::format(
         "pose rejected: {} of the {} query points triangulated from the references reproject within {} px", agreeing,
         points.size(), options.max_reprojection_error_px);
-    return false;
+    return verdict;
   }
-  return true;
+  verdict.accepted = true;
+  return verdict;
 }
 
 void Localizer::Impl::estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates,
