@@ -127,6 +127,35 @@ TEST_F(LocalizerTest, E5p1PosesWithoutEnoughTriangulatedPointsAreRejected) {
   EXPECT_NE(result.reason.find("pose rejected"), std::string::npos) << result.reason;
 }
 
+// A tight E5+1 threshold leaves few inliers, and demanding more triangulated points than
+// they give rejects the pose; the tracks completed by matching along the pose's epipolar
+// lines (points three references agree on) then bring it back, accurate.
+TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewInlierTracks) {
+  const Localizer segment = localizer("segment");
+  LocalizeOptions options;
+  options.max_epipolar_error_px = 0.5;
+  options.e5p1_guided_tracks = false;
+  const LocalizationResult plain = segment.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(plain.localized) << plain.reason;
+  EXPECT_FALSE(plain.tracks_from_guided_matching);
+  EXPECT_FALSE(plain.to_json().contains("guided_tracks"));
+
+  options.e5p1_min_tracks = plain.num_points3D + 1;
+  const LocalizationResult rejected = segment.localize(query("0004.jpg"), options);
+  EXPECT_FALSE(rejected.localized);
+  EXPECT_NE(rejected.reason.find("query points triangulated"), std::string::npos) << rejected.reason;
+
+  options.e5p1_guided_tracks = true;
+  const LocalizationResult rescued = segment.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(rescued.localized) << rescued.reason << " (plain: " << plain.num_points3D << " points)";
+  EXPECT_TRUE(rescued.tracks_from_guided_matching);
+  EXPECT_EQ(rescued.to_json()["guided_tracks"], true);
+  EXPECT_GE(rescued.num_points3D, options.e5p1_min_tracks);
+  EXPECT_GE(rescued.num_tracks_agreeing, 0.5 * rescued.num_points3D);
+  EXPECT_LT(center_distance(rescued.cam_from_world, truth_), 0.05);
+  EXPECT_LT(rotation_distance_deg(rescued.cam_from_world, truth_), 0.5);
+}
+
 TEST_F(LocalizerTest, BadInputsAreErrors) {
   const Localizer original = localizer("original");
   QueryInput wrong_camera = query("0004.jpg");
