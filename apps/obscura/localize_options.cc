@@ -30,8 +30,8 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "E5+1: re-estimate the pose by P3P from the query points triangulated from its inlier matches")
       ->capture_default_str();
   command->add_option("--e5p1-guided-tracks", o.e5p1_guided_tracks,
-                      "E5+1: when its inlier tracks are too few or reject the pose, match again along the pose's "
-                      "epipolar lines in every reference and triangulate the completed tracks")
+                      "E5+1: also match again along the pose's epipolar lines in every reference, triangulate the "
+                      "completed tracks and keep their pose when more of their points agree with it")
       ->capture_default_str();
   command->add_option("--guided-rounds", o.guided_rounds,
                       "Rounds of matching again along the epipolar lines of the pose found, then re-estimating")

@@ -395,14 +395,15 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
     return triangulate_query_tracks(build_query_tracks(tracked, options.merge_radius_px), posed,
                                     {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
   };
-  if (refine_with_tracks(query, triangulate(observations), estimate.cam_from_world, options, result).accepted ||
-      !options.e5p1_guided_tracks) {
-    return;
-  }
-  // Too few inliers reach two references, or their points disagree with the pose: match
-  // again along the pose's epipolar lines (see guided_tracks.h for why that does not
-  // inherit E5+1's scale) and triangulate the completed tracks. A second round matches
-  // along the lines of the pose those points gave, whose scale no longer comes from E5+1.
+  const bool inlier_tracks_accepted =
+      refine_with_tracks(query, triangulate(observations), estimate.cam_from_world, options, result).accepted;
+  if (!options.e5p1_guided_tracks) return;
+  // Match again along the pose's epipolar lines (see guided_tracks.h for why that does not
+  // inherit E5+1's scale) and triangulate the completed tracks. When their pose is
+  // rejected, a second round matches along the lines of the pose those points gave, whose
+  // scale no longer comes from E5+1.
+  std::optional<LocalizationResult> from_inlier_tracks;
+  if (inlier_tracks_accepted) from_inlier_tracks = *result;
   std::vector<GuidedReference> guided_references;
   for (const Candidate& candidate : candidates) {
     const LoadedReference& reference = references[candidate.reference];
@@ -426,8 +427,14 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
     result->localized = true;
     result->reason.clear();
     const TrackVerdict verdict = refine_with_tracks(query, points, estimate.cam_from_world, options, result);
-    if (verdict.accepted || !verdict.refined) return;
+    if (verdict.accepted || !verdict.refined) break;
     guide = result->cam_from_world;
+  }
+  // Both poses rest on points triangulated from the references alone; as in RANSAC, the
+  // one more of them agree with wins.
+  if (from_inlier_tracks &&
+      (!result->localized || result->num_tracks_agreeing <= from_inlier_tracks->num_tracks_agreeing)) {
+    *result = std::move(*from_inlier_tracks);
   }
 }
 

@@ -63,9 +63,11 @@ struct LocalizeOptions {
   // E5+1: when at least e5p1_min_tracks such points exist, re-estimate the pose from them
   // by P3P LO-RANSAC (the E5+1 inliers filter the matches, the points fix the scale).
   bool e5p1_track_refinement = true;
-  // E5+1: when the inlier tracks are too few or reject the pose, match the query again
-  // along the E5+1 pose's epipolar lines in every reference (guided_tracks.h), add those
-  // matches to the tracks and refine and check once more.
+  // E5+1: also match the query again along the E5+1 pose's epipolar lines in every
+  // reference (guided_tracks.h), add those matches to the inlier tracks and refine and
+  // check once more on the points three references agree on. Their pose is kept when the
+  // check accepts it with more agreeing points than the inlier tracks' pose, or when that
+  // one was rejected.
   bool e5p1_guided_tracks = true;
   // Rounds of guided matching: the pose found so far predicts each reference's epipolar
   // lines, the query is matched again along them and the pose estimated again.
