@@ -33,6 +33,10 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "E5+1: also match again along the pose's epipolar lines in every reference, triangulate the "
                       "completed tracks and keep their pose when more of their points agree with it")
       ->capture_default_str();
+  command->add_option("--e5p1-lt-fallback", o.e5p1_lt_fallback,
+                      "E5+1: when no E5+1 pose survives the track check, localize by local triangulation on all "
+                      "matches (reported as \"fallback\" in the results)")
+      ->capture_default_str();
   command->add_option("--guided-rounds", o.guided_rounds,
                       "Rounds of matching again along the epipolar lines of the pose found, then re-estimating")
       ->capture_default_str();

@@ -164,6 +164,7 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"e5p1_min_tracks", e5p1_min_tracks},
           {"e5p1_track_refinement", e5p1_track_refinement},
           {"e5p1_guided_tracks", e5p1_guided_tracks},
+          {"e5p1_lt_fallback", e5p1_lt_fallback},
           {"guided_rounds", guided_rounds},
           {"guided_max_epipolar_distance_px", guided_max_epipolar_distance_px},
           {"guided_ratio", guided_ratio}};
@@ -195,6 +196,7 @@ nlohmann::json LocalizationResult::to_json() const {
   if (!refinement.is_null()) json["refinement"] = refinement;
   if (num_tracks_agreeing > 0) json["tracks_agreeing"] = num_tracks_agreeing;
   if (tracks_from_guided_matching) json["guided_tracks"] = true;
+  if (!solver_fallback.empty()) json["fallback"] = solver_fallback;
   return json;
 }
 
@@ -674,6 +676,27 @@ std::vector<Candidate> Localizer::Impl::estimate(const QueryInput& query, const 
                                  options.min_matches_per_reference, usable.size(), candidates.size());
   } else if (options.solver == PoseSolver::kE5p1) {
     estimate_e5p1(query, usable, features, options, result);
+    if (!result->localized && options.e5p1_lt_fallback) {
+      // The track refinement is local triangulation restricted to the E5+1 inliers; when
+      // no E5+1 pose survives, the same estimator runs on all matches.
+      LocalizationResult fallback;
+      fallback.references = result->references;
+      for (ReferenceOutcome& outcome : fallback.references) {
+        outcome.inliers = 0;
+        outcome.inlier_matches.clear();
+      }
+      estimate_lt(query, usable, features, options, &fallback);
+      if (fallback.localized) {
+        result->solver_fallback = fmt::format("lt (e5p1: {})", result->reason);
+        result->localized = true;
+        result->reason.clear();
+        result->cam_from_world = fallback.cam_from_world;
+        result->num_inliers = fallback.num_inliers;
+        result->num_points3D = fallback.num_points3D;
+        result->num_tracks_agreeing = 0;
+        result->references = std::move(fallback.references);
+      }
+    }
   } else {
     estimate_lt(query, usable, features, options, result);
   }

@@ -69,6 +69,10 @@ struct LocalizeOptions {
   // check accepts it with more agreeing points than the inlier tracks' pose, or when that
   // one was rejected.
   bool e5p1_guided_tracks = true;
+  // E5+1: when no pose survives (E5+1 failed, or the track check rejected every pose),
+  // localize by local triangulation on all matches instead. Off by default: the pose is
+  // then not E5+1's, and results report it ("fallback").
+  bool e5p1_lt_fallback = false;
   // Rounds of guided matching: the pose found so far predicts each reference's epipolar
   // lines, the query is matched again along them and the pose estimated again.
   int guided_rounds = 0;
@@ -110,6 +114,7 @@ struct LocalizationResult {
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
   int num_tracks_agreeing = 0;   // E5+1 with the track check: tracks the pose reprojects
   bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
+  std::string solver_fallback;   // E5+1 with e5p1_lt_fallback: "lt (e5p1: why it failed)" when LT gave the pose
   std::vector<ReferenceOutcome> references;
   StageTimings timings;
   cv::Mat obfuscated_query;      // the image the query was matched as

@@ -156,6 +156,28 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
   EXPECT_LT(rotation_distance_deg(rescued.cam_from_world, truth_), 0.5);
 }
 
+// With the LT fallback, a query whose every E5+1 pose the track check rejects is
+// localized by local triangulation on all matches, and says so.
+TEST_F(LocalizerTest, E5p1LtFallbackLocalizesWhatTheTrackCheckRejects) {
+  const Localizer segment = localizer("segment");
+  LocalizeOptions options;
+  options.e5p1_min_tracks = 1000000;
+  const LocalizationResult rejected = segment.localize(query("0004.jpg"), options);
+  ASSERT_FALSE(rejected.localized);
+  EXPECT_TRUE(rejected.solver_fallback.empty());
+
+  options.e5p1_lt_fallback = true;
+  const LocalizationResult result = segment.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(result.localized) << result.reason;
+  EXPECT_EQ(result.solver_fallback, "lt (e5p1: " + rejected.reason + ")");
+  EXPECT_EQ(result.to_json()["fallback"], result.solver_fallback);
+  EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
+  EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
+  int inliers = 0;
+  for (const ReferenceOutcome& reference : result.references) inliers += reference.inliers;
+  EXPECT_GE(inliers, result.num_inliers);  // LT's inliers, one per reference a point is seen in
+}
+
 TEST_F(LocalizerTest, BadInputsAreErrors) {
   const Localizer original = localizer("original");
   QueryInput wrong_camera = query("0004.jpg");
