@@ -236,8 +236,9 @@ struct Localizer::Impl {
     bool accepted = false;
     bool refined = false;  // P3P on the points gave result->cam_from_world
   };
-  TrackVerdict refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points, const Rigid3d& e5p1_pose,
-                          const LocalizeOptions& options, LocalizationResult* result) const;
+  TrackVerdict refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points,
+                                  const Rigid3d& e5p1_pose, const LocalizeOptions& options,
+                                  LocalizationResult* result) const;
   void estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                    const LocalizeOptions& options, LocalizationResult* result) const;
   void refine_with_segments(const QueryInput& query, const cv::Mat& query_labels,
