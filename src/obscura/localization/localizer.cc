@@ -12,6 +12,7 @@
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
 #include "obscura/localization/guided_matching.h"
+#include "obscura/localization/guided_tracks.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/map_config.h"
 #include "obscura/localization/query_tracks.h"
@@ -162,6 +163,8 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"e5p1_min_track_agreement", e5p1_min_track_agreement},
           {"e5p1_min_tracks", e5p1_min_tracks},
           {"e5p1_track_refinement", e5p1_track_refinement},
+          {"e5p1_guided_tracks", e5p1_guided_tracks},
+          {"e5p1_lt_fallback", e5p1_lt_fallback},
           {"guided_rounds", guided_rounds},
           {"guided_max_epipolar_distance_px", guided_max_epipolar_distance_px},
           {"guided_ratio", guided_ratio}};
@@ -192,6 +195,8 @@ nlohmann::json LocalizationResult::to_json() const {
   if (num_points3D > 0) json["points3D"] = num_points3D;
   if (!refinement.is_null()) json["refinement"] = refinement;
   if (num_tracks_agreeing > 0) json["tracks_agreeing"] = num_tracks_agreeing;
+  if (tracks_from_guided_matching) json["guided_tracks"] = true;
+  if (!solver_fallback.empty()) json["fallback"] = solver_fallback;
   return json;
 }
 
@@ -224,6 +229,16 @@ struct Localizer::Impl {
                 const LocalizeOptions& options, LocalizationResult* result) const;
   void estimate_e5p1(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                      const LocalizeOptions& options, LocalizationResult* result) const;
+  // E5+1: triangulated query points refine the pose (e5p1_track_refinement) and check it
+  // (e5p1_min_track_agreement); not accepted when there are too few or they reject the
+  // pose (result says why when the check is on).
+  struct TrackVerdict {
+    bool accepted = false;
+    bool refined = false;  // P3P on the points gave result->cam_from_world
+  };
+  TrackVerdict refine_with_tracks(const QueryInput& query, const std::vector<QueryPoint3D>& points,
+                                  const Rigid3d& e5p1_pose, const LocalizeOptions& options,
+                                  LocalizationResult* result) const;
   void estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
                    const LocalizeOptions& options, LocalizationResult* result) const;
   void refine_with_segments(const QueryInput& query, const cv::Mat& query_labels,
@@ -365,7 +380,7 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
   result->cam_from_world = estimate.cam_from_world;
   if (!estimate.success || (options.e5p1_min_track_agreement <= 0 && !options.e5p1_track_refinement)) return;
 
-  // The track check, on the pose's inlier matches only: outliers would add tracks that
+  // The tracks, from the pose's inlier matches only: outliers would add tracks that
   // disagree with any pose.
   std::vector<QueryObservation> observations;
   std::vector<PosedReference> posed;
@@ -379,23 +394,75 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
                               match.confidence});
     }
   }
-  const std::vector<QueryPoint3D> points =
-      triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), posed,
-                               {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
+  const auto triangulate = [&](const std::vector<QueryObservation>& tracked) {
+    return triangulate_query_tracks(build_query_tracks(tracked, options.merge_radius_px), posed,
+                                    {options.min_triangulation_angle_deg, options.max_triangulation_error_px});
+  };
+  const bool inlier_tracks_accepted =
+      refine_with_tracks(query, triangulate(observations), estimate.cam_from_world, options, result).accepted;
+  if (!options.e5p1_guided_tracks) return;
+  // Match again along the pose's epipolar lines (see guided_tracks.h for why that does not
+  // inherit E5+1's scale) and triangulate the completed tracks. When their pose is
+  // rejected, a second round matches along the lines of the pose those points gave, whose
+  // scale no longer comes from E5+1.
+  std::optional<LocalizationResult> from_inlier_tracks;
+  if (inlier_tracks_accepted) from_inlier_tracks = *result;
+  std::vector<GuidedReference> guided_references;
+  for (const Candidate& candidate : candidates) {
+    const LoadedReference& reference = references[candidate.reference];
+    guided_references.push_back({&reference.camera, reference.cam_from_world, &reference.features});
+  }
+  result->tracks_from_guided_matching = true;
+  Rigid3d guide = estimate.cam_from_world;
+  for (int round = 0; round < 2; ++round) {
+    std::vector<QueryObservation> completed = observations;
+    const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
+        features, query.camera, guide, guided_references, options.guided_matching(), options.matches_per_pair);
+    completed.insert(completed.end(), guided.begin(), guided.end());
+    // Two references triangulate any pair of matches on the query ray's epipolar lines
+    // when their centres and the query's are nearly collinear (the layout that makes the
+    // scale weak), so a wrong guided match still gives a point, and the share of points
+    // agreeing with the right pose would mean little. A third reference that sees the
+    // point where the first two put it does not depend on the query: only such points
+    // are kept.
+    std::vector<QueryPoint3D> points = triangulate(completed);
+    std::erase_if(points, [](const QueryPoint3D& point) { return point.references.size() < 3; });
+    result->localized = true;
+    result->reason.clear();
+    const TrackVerdict verdict = refine_with_tracks(query, points, estimate.cam_from_world, options, result);
+    if (verdict.accepted || !verdict.refined) break;
+    guide = result->cam_from_world;
+  }
+  // Both poses rest on points triangulated from the references alone; as in RANSAC, the
+  // one more of them agree with wins.
+  if (from_inlier_tracks &&
+      (!result->localized || result->num_tracks_agreeing <= from_inlier_tracks->num_tracks_agreeing)) {
+    *result = std::move(*from_inlier_tracks);
+  }
+}
+
+Localizer::Impl::TrackVerdict Localizer::Impl::refine_with_tracks(const QueryInput& query,
+                                                                   const std::vector<QueryPoint3D>& points,
+                                                                   const Rigid3d& e5p1_pose,
+                                                                   const LocalizeOptions& options,
+                                                                   LocalizationResult* result) const {
   result->num_points3D = static_cast<int>(points.size());
+  result->num_tracks_agreeing = 0;
   if (static_cast<int>(points.size()) < options.e5p1_min_tracks) {
     // Matches seen in one reference only: the scale rests on a handful of matches.
-    if (options.e5p1_min_track_agreement > 0) {
-      result->localized = false;
-      result->reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
-                                   points.size(), options.e5p1_min_tracks);
-    }
-    return;
+    if (options.e5p1_min_track_agreement <= 0) return {};
+    result->localized = false;
+    result->reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
+                                 points.size(), options.e5p1_min_tracks);
+    return {};
   }
+  TrackVerdict verdict;
+  result->cam_from_world = e5p1_pose;
   if (options.e5p1_track_refinement) {
     const PoseEstimate refined =
         estimate_pose_from_points(query.camera, points, options, std::min(options.min_inliers, options.e5p1_min_tracks));
     if (refined.success) result->cam_from_world = refined.cam_from_world;
+    verdict.refined = refined.success;
   }
   int agreeing = 0;
   const double max_error2 = options.max_reprojection_error_px * options.max_reprojection_error_px;
@@ -410,7 +477,10 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
     result->reason = fmt::format(
         "pose rejected: {} of the {} query points triangulated from the references reproject within {} px", agreeing,
         points.size(), options.max_reprojection_error_px);
+    return verdict;
   }
+  verdict.accepted = true;
+  return verdict;
 }
 
 void Localizer::Impl::estimate_lt(const QueryInput& query, const std::vector<Candidate>& candidates,
@@ -607,6 +677,27 @@ std::vector<Candidate> Localizer::Impl::estimate(const QueryInput& query, const 
                                  options.min_matches_per_reference, usable.size(), candidates.size());
   } else if (options.solver == PoseSolver::kE5p1) {
     estimate_e5p1(query, usable, features, options, result);
+    if (!result->localized && options.e5p1_lt_fallback) {
+      // The track refinement is local triangulation restricted to the E5+1 inliers; when
+      // no E5+1 pose survives, the same estimator runs on all matches.
+      LocalizationResult fallback;
+      fallback.references = result->references;
+      for (ReferenceOutcome& outcome : fallback.references) {
+        outcome.inliers = 0;
+        outcome.inlier_matches.clear();
+      }
+      estimate_lt(query, usable, features, options, &fallback);
+      if (fallback.localized) {
+        result->solver_fallback = fmt::format("lt (e5p1: {})", result->reason);
+        result->localized = true;
+        result->reason.clear();
+        result->cam_from_world = fallback.cam_from_world;
+        result->num_inliers = fallback.num_inliers;
+        result->num_points3D = fallback.num_points3D;
+        result->num_tracks_agreeing = 0;
+        result->references = std::move(fallback.references);
+      }
+    }
   } else {
     estimate_lt(query, usable, features, options, result);
   }
