@@ -21,7 +21,7 @@ class LocalizerTest : public ::testing::Test {
     dir_ = testing::temp_dir("localizer");
     testing::write_model_subset(testing::fountain_dir() / "sparse",
                                 {"0002.jpg", "0003.jpg", "0004.jpg", "0005.jpg", "0006.jpg"}, dir_ / "model");
-    for (const std::string& method : {"original", "canny", "segment"}) {
+    for (const char* method : {"original", "canny", "segment"}) {
       MapBuildOptions options;
       options.images_dir = testing::fountain_dir() / "images";
       options.model_dir = dir_ / "model";
@@ -29,7 +29,7 @@ class LocalizerTest : public ::testing::Test {
       options.features.params = Params::parse({"max_size=1024", "max_keypoints=4000"});
       options.retrieval.params = Params::parse({"clusters=16"});
       options.models_dir = testing::shared_models_dir();
-      build_map(options, dir_ / (method + ".obscura"));
+      build_map(options, dir_ / (std::string(method) + ".obscura"));
     }
   }
 
