@@ -142,7 +142,7 @@ RerankingOptions options_for(const LeaveOneOut& run) {
 // therefore ranks the nearest-centre camera in the top 3 for about 70 % of queries, and
 // in the top 10 for all of them; the top 3 holds one of the three nearest cameras.
 // Re-ranking the top 10 by the parallax of verified matches (which grows with the
-// distance between the centres) puts the nearest-centre camera in the top 3 for 90 %.
+// distance between the centres) puts the nearest-centre camera in the top 3 for all 25.
 class HerzJesuLeaveOneOut : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -183,15 +183,33 @@ TEST_F(HerzJesuLeaveOneOut, ReRankingByParallaxPutsTheNearestCameraInTheTop3) {
   const LeaveOneOut& run = *run_;
   const int n = static_cast<int>(run.images.size());
   RerankingOptions options = options_for(run);
-  const int global = nearest_in_top(run, run.retrieved, 3);
-  const int parallax = nearest_in_top(run, rerank(run, 10, options), 3);
+  const auto by_parallax = rerank(run, 10, options);
   options.score = RerankScore::kInliers;
-  const int inliers = nearest_in_top(run, rerank(run, 10, options), 3);
-  std::printf("herzjesu-P25 leave-one-out, %d queries, nearest camera in top 3: global %d, top 10 re-ranked by "
-              "parallax %d, by inliers %d\n",
-              n, global, parallax, inliers);
-  EXPECT_GE(parallax, 0.9 * n);
-  EXPECT_GT(parallax, global);
+  const auto by_inliers = rerank(run, 10, options);
+  std::printf("herzjesu-P25 leave-one-out, %d queries, nearest camera in top 3 / top 1: global %d / %d, top 10 "
+              "re-ranked by parallax %d / %d, by inliers %d / %d\n",
+              n, nearest_in_top(run, run.retrieved, 3), nearest_in_top(run, run.retrieved, 1),
+              nearest_in_top(run, by_parallax, 3), nearest_in_top(run, by_parallax, 1),
+              nearest_in_top(run, by_inliers, 3), nearest_in_top(run, by_inliers, 1));
+  EXPECT_GE(nearest_in_top(run, by_parallax, 3), 0.9 * n);
+  EXPECT_GT(nearest_in_top(run, by_parallax, 3), nearest_in_top(run, run.retrieved, 3));
+  EXPECT_GT(nearest_in_top(run, by_parallax, 1), nearest_in_top(run, run.retrieved, 1));
+}
+
+// fountain-P11 (one pass, 11 images): global retrieval already has the nearest camera
+// in its top 3 for every query; re-ranking must keep that and not lose any top 1.
+TEST(FountainLeaveOneOut, ReRankingByParallaxKeepsTheNearestCameraInTheTop3) {
+  OBSCURA_REQUIRE_DATA();
+  const LeaveOneOut run = run_global_retrieval("fountain-P11");
+  const int n = static_cast<int>(run.images.size());
+  const auto by_parallax = rerank(run, 10, options_for(run));
+  std::printf("fountain-P11 leave-one-out, %d queries, nearest camera in top 3 / top 1: global %d / %d, re-ranked "
+              "by parallax %d / %d\n",
+              n, nearest_in_top(run, run.retrieved, 3), nearest_in_top(run, run.retrieved, 1),
+              nearest_in_top(run, by_parallax, 3), nearest_in_top(run, by_parallax, 1));
+  EXPECT_GE(nearest_in_top(run, by_parallax, 3), nearest_in_top(run, run.retrieved, 3));
+  EXPECT_GE(nearest_in_top(run, by_parallax, 1), nearest_in_top(run, run.retrieved, 1));
+  EXPECT_GE(nearest_in_top(run, by_parallax, 3), 0.9 * n);
 }
 
 }  // namespace
