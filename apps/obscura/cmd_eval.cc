@@ -62,6 +62,13 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
       std::printf("%s\n", line.c_str());
     }
   }
+  const nlohmann::json retrieval = retrieval_json(output);
+  if (!retrieval.is_null()) {
+    const int queries = retrieval["queries"].get<int>();
+    std::printf("retrieval: nearest-centre reference first for %d/%d, in the top 3 for %d/%d, used for %d/%d\n",
+                retrieval["nearest_in_top1"].get<int>(), queries, retrieval["nearest_in_top3"].get<int>(), queries,
+                retrieval["nearest_retrieved"].get<int>(), queries);
+  }
   const nlohmann::json bandwidth = bandwidth_json(output);
   if (!bandwidth.is_null()) {
     std::string line = "bytes/query:";

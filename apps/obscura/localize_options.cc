@@ -8,6 +8,18 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                                                 "(local triangulation + P3P)")
       ->capture_default_str();
   command->add_option("--top-k", o.top_k, "References retrieved and matched")->capture_default_str();
+  command->add_option("--rerank", args->rerank,
+                      "Re-rank the retrieved references by two-view verification of their matches: parallax "
+                      "(verified first, smallest median parallax of the inliers, i.e. nearest centre, first), "
+                      "inliers (most verified inliers first) or off (global similarity only)")
+      ->capture_default_str();
+  command->add_option("--rerank-shortlist", o.rerank_shortlist,
+                      "References retrieved, matched and verified before the best --top-k are kept (0: --top-k; "
+                      "more costs their matching)")
+      ->capture_default_str();
+  command->add_option("--rerank-min-inliers", o.rerank_min_inliers,
+                      "Inliers of the two-view relative pose (within --max-epipolar-error) that verify a reference")
+      ->capture_default_str();
   command->add_option("--matches-per-pair", o.matches_per_pair, "Most confident matches kept per pair (0: all)")
       ->capture_default_str();
   command->add_option("--max-epipolar-error", o.max_epipolar_error_px, "E5+1 inlier threshold (Sampson, px)")
@@ -50,6 +62,11 @@ LocalizeOptions localize_options_from(const LocalizeArgs& args) {
   LocalizeOptions options = args.options;
   options.solver = parse_pose_solver(args.solver);
   options.refine = parse_pose_refinement(args.refine);
+  if (args.rerank == "off") {
+    options.rerank.reset();
+  } else {
+    options.rerank = parse_rerank_score(args.rerank);
+  }
   options.check();
   return options;
 }

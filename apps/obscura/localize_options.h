@@ -7,10 +7,11 @@
 namespace obscura::cli {
 
 // The pose-estimation options shared by `localize`, `eval` and `serve`
-// (--solver, --top-k, thresholds, --ransac-seed, --refine).
+// (--solver, --top-k, --rerank, thresholds, --ransac-seed, --refine).
 struct LocalizeArgs {
   std::string solver = "e5p1";
   std::string refine = "none";
+  std::string rerank = "parallax";
   LocalizeOptions options;
 };
 void add_localize_options(CLI::App* command, LocalizeArgs* args);

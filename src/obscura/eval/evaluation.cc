@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/eval/bandwidth.h"
+#include "obscura/eval/retrieval_accuracy.h"
 #include "obscura/features/extractor.h"
 #include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
@@ -213,6 +214,14 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
   setup.models_dir = options.models_dir;
   setup.query_obfuscation = options.query_obfuscation;
   const Localizer localizer(map_path, setup);
+  // The map's references with their true poses, to judge retrieval by camera centres.
+  std::vector<PosedName> posed_references;
+  for (const std::string& name : map_names) {
+    const ColmapImage* truth = model.find_image(name);
+    if (truth && std::find(build.exclude.begin(), build.exclude.end(), name) == build.exclude.end()) {
+      posed_references.push_back({name, truth->cam_from_world});
+    }
+  }
 
   EvaluationOutput output;
   output.config = options.to_json();
@@ -244,6 +253,14 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     evaluated.details.erase("localized");
     evaluated.details.erase("reason");
     evaluated.details["query_bytes"] = query_encoding_bytes(result.obfuscated_query);
+    std::vector<PosedName> candidates;
+    for (const PosedName& reference : posed_references) {
+      if (reference.name != query.exclude_reference) candidates.push_back(reference);
+    }
+    if (const auto nearest = nearest_reference(image.cam_from_world, candidates, result.retrieved)) {
+      evaluated.details["nearest_reference"] = nearest->name;
+      evaluated.details["nearest_reference_rank"] = nearest->rank;
+    }
     if (result.unrefined_cam_from_world) {
       const QueryOutcome before =
           make_outcome(image.name, &*result.unrefined_cam_from_world, image.cam_from_world, result.timings.total_ms);
@@ -301,6 +318,7 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
   input.figures = figures;
   const nlohmann::json refinement = refinement_summary(output);
   if (!refinement.is_null()) input.tables.push_back(refinement_table(refinement));
+  if (auto table = retrieval_table(retrieval_json(output))) input.tables.push_back(std::move(*table));
   if (auto table = bandwidth_table(bandwidth_json(output))) input.tables.push_back(std::move(*table));
   write_file_atomic(out_dir / "report.html", render_report_html(input));
 }

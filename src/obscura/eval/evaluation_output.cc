@@ -6,6 +6,7 @@
 #include <set>
 
 #include "obscura/eval/bandwidth.h"
+#include "obscura/eval/retrieval_accuracy.h"
 #include "obscura/io/pose_file.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
@@ -83,6 +84,12 @@ nlohmann::json bandwidth_json(const EvaluationOutput& output) {
   return bandwidth_summary(details, output.map_bytes_per_reference);
 }
 
+nlohmann::json retrieval_json(const EvaluationOutput& output) {
+  std::vector<nlohmann::json> details;
+  for (const EvaluatedQuery& query : output.queries) details.push_back(query.details);
+  return retrieval_accuracy(details);
+}
+
 void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   fs::create_directories(dir);
   std::vector<NamedPose> poses;
@@ -102,6 +109,8 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   if (!bandwidth.is_null()) write_file_atomic(dir / "bandwidth.json", bandwidth.dump(2) + "\n");
   const nlohmann::json refinement = refinement_summary(output);
   if (!refinement.is_null()) write_file_atomic(dir / "refinement.json", refinement.dump(2) + "\n");
+  const nlohmann::json retrieval = retrieval_json(output);
+  if (!retrieval.is_null()) write_file_atomic(dir / "retrieval.json", retrieval.dump(2) + "\n");
 }
 
 EvaluationOutput read_evaluation(const fs::path& dir) {

@@ -44,10 +44,13 @@ nlohmann::json bandwidth_json(const EvaluationOutput& output);
 // metrics.json (queries, localized, medians, recall). Null when no query has one.
 nlohmann::json refinement_summary(const EvaluationOutput& output);
 
+// retrieval_accuracy (eval/retrieval_accuracy.h) over the queries' details.
+nlohmann::json retrieval_json(const EvaluationOutput& output);
+
 // Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json,
 // DIR/details.json (per query: reason, retrieval, inliers, timings) and, when not null,
-// DIR/bandwidth.json (bandwidth_json) and DIR/refinement.json (refinement_summary), each
-// atomically.
+// DIR/bandwidth.json (bandwidth_json), DIR/refinement.json (refinement_summary) and
+// DIR/retrieval.json (retrieval_json), each atomically.
 void write_evaluation(const std::filesystem::path& dir, const EvaluationOutput& output);
 // Reads what write_evaluation wrote (for `obscura eval merge`).
 EvaluationOutput read_evaluation(const std::filesystem::path& dir);

@@ -62,7 +62,13 @@ struct Candidate {
   int reference = 0;
   float score = 0;
   std::vector<Match> matches;
+  RerankedCandidate verification;  // with re-ranking
 };
+
+// References retrieved by global similarity: the re-ranking shortlist, or top_k.
+int references_retrieved(const LocalizeOptions& options) {
+  return options.rerank ? std::max(options.top_k, options.rerank_shortlist) : options.top_k;
+}
 
 nlohmann::json pose_json(const Rigid3d& pose) {
   const Eigen::Quaterniond& q = pose.rotation;
@@ -119,6 +125,10 @@ std::string pose_refinement_name(PoseRefinement refinement) {
 
 void LocalizeOptions::check() const {
   if (top_k < 1) fail("--top-k must be at least 1, got {}", top_k);
+  if (rerank_shortlist != 0 && rerank_shortlist < top_k) {
+    fail("--rerank-shortlist: expected 0 (top-k) or at least --top-k ({}), got {}", top_k, rerank_shortlist);
+  }
+  if (rerank_min_inliers < 5) fail("--rerank-min-inliers: expected >= 5, got {}", rerank_min_inliers);
   if (matches_per_pair < 0) fail("matches_per_pair must be >= 0 (0: all)");
   if (min_matches_per_reference < 1) fail("min_matches_per_reference must be at least 1");
   if (!(max_epipolar_error_px > 0) || !(max_reprojection_error_px > 0) || !(max_triangulation_error_px > 0)) {
@@ -141,6 +151,9 @@ void LocalizeOptions::check() const {
 nlohmann::json LocalizeOptions::to_json() const {
   return {{"solver", pose_solver_name(solver)},
           {"top_k", top_k},
+          {"rerank", rerank ? rerank_score_name(*rerank) : "off"},
+          {"rerank_shortlist", rerank_shortlist},
+          {"rerank_min_inliers", rerank_min_inliers},
           {"matches_per_pair", matches_per_pair},
           {"min_matches_per_reference", min_matches_per_reference},
           {"max_epipolar_error_px", max_epipolar_error_px},
@@ -169,16 +182,22 @@ nlohmann::json LocalizeOptions::to_json() const {
 
 nlohmann::json StageTimings::to_json() const {
   return {{"obfuscate", obfuscate_ms}, {"extract", extract_ms}, {"retrieve", retrieve_ms},
-          {"match", match_ms},         {"pose", pose_ms},       {"total", total_ms}};
+          {"match", match_ms},         {"rerank", rerank_ms},   {"pose", pose_ms},
+          {"total", total_ms}};
 }
 
 nlohmann::json LocalizationResult::to_json() const {
   nlohmann::json references_json = nlohmann::json::array();
   for (const ReferenceOutcome& reference : references) {
-    references_json.push_back({{"name", reference.name},
-                               {"retrieval_score", reference.retrieval_score},
-                               {"matches", reference.matches},
-                               {"inliers", reference.inliers}});
+    nlohmann::json reference_json = {{"name", reference.name},
+                                     {"retrieval_score", reference.retrieval_score},
+                                     {"matches", reference.matches},
+                                     {"inliers", reference.inliers}};
+    if (reference.verified) {
+      reference_json["verified_inliers"] = reference.verified_inliers;
+      reference_json["median_parallax_deg"] = reference.median_parallax_deg;
+    }
+    references_json.push_back(std::move(reference_json));
   }
   nlohmann::json json = {{"localized", localized},
                          {"inliers", num_inliers},
@@ -218,6 +237,9 @@ struct Localizer::Impl {
 
   std::vector<Candidate> retrieve(const QueryInput& query, const cv::Mat& obfuscated, const LocalizeOptions& options,
                                   std::string* reason) const;
+  // Verifies the matched candidates, orders them by options.rerank and keeps top_k.
+  void rerank(const QueryInput& query, const Features& features, const LocalizeOptions& options,
+              std::vector<Candidate>* candidates) const;
   // Keeps the candidates with enough matches and estimates the pose from them; returns
   // the candidates kept.
   std::vector<Candidate> estimate(const QueryInput& query, const std::vector<Candidate>& candidates, const Features& features,
@@ -293,6 +315,7 @@ std::vector<Candidate> Localizer::Impl::retrieve(const QueryInput& query, const 
                                                   const LocalizeOptions& options, std::string* reason) const {
   std::vector<Candidate> candidates;
   const int available = static_cast<int>(references.size()) - (index_of.count(query.exclude_reference) ? 1 : 0);
+  const int wanted = references_retrieved(options);
   std::optional<Eigen::VectorXf> descriptor = query.global_descriptor;
   if (!descriptor && index) {
     if (retrieval.source == "obfuscated") {
@@ -302,9 +325,9 @@ std::vector<Candidate> Localizer::Impl::retrieve(const QueryInput& query, const 
     }
   }
   if (!descriptor || !index) {
-    if (available > options.top_k) {
+    if (available > wanted) {
       *reason = index ? "retrieval needs the query's global descriptor (this map computes them on original images)"
-                      : "the map has no retrieval and more references than top-k";
+                      : "the map has no retrieval and more references than top-k (or the re-ranking shortlist)";
       return {};
     }
     for (size_t i = 0; i < references.size(); ++i) {
@@ -318,7 +341,7 @@ std::vector<Candidate> Localizer::Impl::retrieve(const QueryInput& query, const 
     return {};
   }
   for (const RetrievalHit& hit :
-       index->search(*descriptor, options.top_k, index->descriptors().method, query.exclude_reference)) {
+       index->search(*descriptor, wanted, index->descriptors().method, query.exclude_reference)) {
     const auto it = index_of.find(index->descriptors().names[hit.index]);
     if (it != index_of.end()) candidates.push_back({it->second, hit.score, {}});
   }
@@ -555,6 +578,13 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     candidate.matches = match_features(features, impl.references[candidate.reference].features, matcher);
   }
   result.timings.match_ms = clock.lap_ms();
+  if (options.rerank) {
+    impl.rerank(query, features, options, &candidates);
+  } else if (static_cast<int>(candidates.size()) > options.top_k) {
+    candidates.resize(options.top_k);
+  }
+  for (const Candidate& candidate : candidates) result.retrieved.push_back(impl.references[candidate.reference].name);
+  result.timings.rerank_ms = clock.lap_ms();
 
   std::vector<Candidate> usable = impl.estimate(query, candidates, features, options, &result);
   result.timings.pose_ms = clock.lap_ms();
@@ -596,6 +626,9 @@ std::vector<Candidate> Localizer::Impl::estimate(const QueryInput& query, const 
     ReferenceOutcome outcome;
     outcome.name = references[candidate.reference].name;
     outcome.retrieval_score = candidate.score;
+    outcome.verified = candidate.verification.verified;
+    outcome.verified_inliers = candidate.verification.num_inliers;
+    outcome.median_parallax_deg = candidate.verification.median_parallax_deg;
     outcome.matches = static_cast<int>(candidate.matches.size());
     if (outcome.matches >= options.min_matches_per_reference) {
       usable.push_back(candidate);
@@ -611,6 +644,37 @@ std::vector<Candidate> Localizer::Impl::estimate(const QueryInput& query, const 
     estimate_lt(query, usable, features, options, result);
   }
   return usable;
+}
+
+void Localizer::Impl::rerank(const QueryInput& query, const Features& features, const LocalizeOptions& options,
+                              std::vector<Candidate>* candidates) const {
+  RerankingOptions rerank_options;
+  rerank_options.score = *options.rerank;
+  rerank_options.max_epipolar_error_px = options.max_epipolar_error_px;
+  rerank_options.min_inliers = options.rerank_min_inliers;
+  rerank_options.seed = options.seed;
+  std::vector<RerankCandidate> inputs;
+  for (const Candidate& candidate : *candidates) {
+    const LoadedReference& reference = references[candidate.reference];
+    RerankCandidate input;
+    input.camera = reference.camera;
+    input.retrieval_score = candidate.score;
+    for (const Match& match : candidate.matches) {
+      const Keypoint& q = features.keypoints[match.query];
+      const Keypoint& r = reference.features.keypoints[match.reference];
+      input.query_points.emplace_back(q.x, q.y);
+      input.reference_points.emplace_back(r.x, r.y);
+      input.scores.push_back(match.confidence);
+    }
+    inputs.push_back(std::move(input));
+  }
+  std::vector<Candidate> reranked;
+  for (const RerankedCandidate& verification : rerank_by_verification(query.camera, inputs, rerank_options)) {
+    if (static_cast<int>(reranked.size()) == options.top_k) break;
+    reranked.push_back(std::move((*candidates)[verification.candidate]));
+    reranked.back().verification = verification;
+  }
+  *candidates = std::move(reranked);
 }
 
 }  // namespace obscura

@@ -16,6 +16,7 @@
 #include "obscura/localization/map_database.h"
 #include "obscura/localization/segment_matching.h"
 #include "obscura/obfuscation/scheme.h"
+#include "obscura/retrieval/reranking.h"
 
 namespace obscura {
 
@@ -41,6 +42,16 @@ std::string pose_refinement_name(PoseRefinement refinement);
 struct LocalizeOptions {
   PoseSolver solver = PoseSolver::kE5p1;
   int top_k = 10;                 // references retrieved and matched
+  // Second retrieval stage (retrieval/reranking.h): the first rerank_shortlist references
+  // by global similarity (0: top_k) are matched with the query, verified by a two-view
+  // relative pose (Sampson error within max_epipolar_error_px, rerank_min_inliers
+  // inliers) and ordered by `rerank`; the first top_k are used. Nothing: the global
+  // order. With the shortlist at top_k this reorders the references the localizer
+  // matches anyway, for a few milliseconds of RANSAC; a longer shortlist costs its
+  // extra matching.
+  std::optional<RerankScore> rerank = RerankScore::kParallax;
+  int rerank_shortlist = 0;
+  int rerank_min_inliers = 15;
   int matches_per_pair = 1024;    // most confident matches kept per pair (the paper's 1024)
   int min_matches_per_reference = 8;  // references with fewer matches are not used
   // Inlier thresholds in query pixels. The defaults suit images of 1-2 megapixels.
@@ -85,6 +96,11 @@ struct LocalizeOptions {
 struct ReferenceOutcome {
   std::string name;
   float retrieval_score = 0;
+  // With re-ranking: whether the two-view verification passed, and the median parallax
+  // (degrees) of its inliers.
+  bool verified = false;
+  int verified_inliers = 0;
+  double median_parallax_deg = 0;
   int matches = 0;
   int inliers = 0;
   // Inlier correspondences (query pixel, reference pixel), for reports.
@@ -92,7 +108,9 @@ struct ReferenceOutcome {
 };
 
 struct StageTimings {
-  double obfuscate_ms = 0, extract_ms = 0, retrieve_ms = 0, match_ms = 0, pose_ms = 0, total_ms = 0;
+  // rerank: the two-view verification of the matched shortlist (the shortlist's matching
+  // is in match).
+  double obfuscate_ms = 0, extract_ms = 0, retrieve_ms = 0, match_ms = 0, rerank_ms = 0, pose_ms = 0, total_ms = 0;
   nlohmann::json to_json() const;
 };
 
@@ -104,6 +122,9 @@ struct LocalizationResult {
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
   int num_tracks_agreeing = 0;   // E5+1 with the track check: tracks the pose reprojects
   std::vector<ReferenceOutcome> references;
+  // Every reference retrieved (and re-ranked), best first, before those with too few
+  // matches were dropped from `references`.
+  std::vector<std::string> retrieved;
   StageTimings timings;
   cv::Mat obfuscated_query;      // the image the query was matched as
   // With a refinement: the pose before it (equal to cam_from_world when the refinement

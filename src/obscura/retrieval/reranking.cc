@@ -10,7 +10,7 @@ namespace obscura {
 RerankScore parse_rerank_score(const std::string& name) {
   if (name == "inliers") return RerankScore::kInliers;
   if (name == "parallax") return RerankScore::kParallax;
-  fail("--rerank-score: expected inliers or parallax, got '{}'", name);
+  fail("--rerank: expected parallax or inliers, got '{}'", name);
 }
 
 std::string rerank_score_name(RerankScore score) { return score == RerankScore::kInliers ? "inliers" : "parallax"; }
