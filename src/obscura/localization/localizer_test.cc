@@ -1,5 +1,7 @@
 #include "obscura/localization/localizer.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "obscura/io/colmap_model.h"
@@ -73,6 +75,45 @@ TEST_F(LocalizerTest, BothSolversLocalizeALeftOutReference) {
     EXPECT_GE(result.num_inliers, 100);
     EXPECT_GT(result.timings.total_ms, 0);
   }
+}
+
+// fountain-P11 was shot along one path, so the two references nearest 0004 are
+// 0003 and 0005; re-ranking all four by parallax must keep those two for top_k = 2.
+TEST_F(LocalizerTest, ReRankingKeepsTheNearestVerifiedReferences) {
+  const Localizer original = localizer("original");
+  const ColmapModel model = read_colmap_model(dir_ / "model");
+  LocalizeOptions options;
+  options.top_k = 2;
+  options.rerank_shortlist = 4;
+  const LocalizationResult result = original.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(result.localized) << result.reason;
+  ASSERT_EQ(result.retrieved.size(), 2u);
+  std::vector<std::string> kept = result.retrieved;
+  std::sort(kept.begin(), kept.end());
+  EXPECT_EQ(kept, (std::vector<std::string>{"0003.jpg", "0005.jpg"}));
+  ASSERT_EQ(result.references.size(), 2u);
+  const Eigen::Vector3d query_center = truth_.center();
+  for (const ReferenceOutcome& reference : result.references) {
+    EXPECT_TRUE(reference.verified) << reference.name;
+    EXPECT_GE(reference.verified_inliers, options.rerank_min_inliers);
+    EXPECT_GT(reference.median_parallax_deg, 0);
+  }
+  // Smaller parallax first, and here also the nearer centre.
+  EXPECT_LE(result.references[0].median_parallax_deg, result.references[1].median_parallax_deg);
+  const auto distance = [&](const std::string& name) {
+    return (model.find_image(name)->cam_from_world.center() - query_center).norm();
+  };
+  EXPECT_LE(distance(result.references[0].name), distance(result.references[1].name));
+  EXPECT_TRUE(result.to_json()["references"][0].contains("median_parallax_deg"));
+
+  // Without re-ranking: the first two by global similarity, unverified.
+  options.rerank.reset();
+  const LocalizationResult global = original.localize(query("0004.jpg"), options);
+  ASSERT_EQ(global.references.size(), 2u);
+  EXPECT_GE(global.references[0].retrieval_score, global.references[1].retrieval_score);
+  EXPECT_FALSE(global.references[0].verified);
+  options.rerank_shortlist = 1;
+  EXPECT_THROW(options.check(), Error);
 }
 
 TEST_F(LocalizerTest, SameInputsAndSeedGiveTheSamePose) {
