@@ -87,10 +87,10 @@ LeaveOneOut run_global_retrieval(const std::string& scene) {
   return run;
 }
 
-// The first `shortlist` retrieved images of every query, re-ranked.
-std::vector<std::vector<int>> rerank(const LeaveOneOut& run, int shortlist, const RerankingOptions& options) {
+// The first `shortlist` retrieved images of every query with their matches.
+std::vector<std::vector<RerankCandidate>> match_shortlists(const LeaveOneOut& run, int shortlist) {
   const MatcherOptions matcher = MatcherOptions::for_extractor("rootsift");
-  std::vector<std::vector<int>> reranked;
+  std::vector<std::vector<RerankCandidate>> shortlists;
   for (size_t q = 0; q < run.images.size(); ++q) {
     const int size = std::min<int>(shortlist, static_cast<int>(run.retrieved[q].size()));
     std::vector<RerankCandidate> candidates;
@@ -108,8 +108,18 @@ std::vector<std::vector<int>> rerank(const LeaveOneOut& run, int shortlist, cons
       }
       candidates.push_back(std::move(candidate));
     }
+    shortlists.push_back(std::move(candidates));
+  }
+  return shortlists;
+}
+
+// Every query's shortlist, re-ranked (as image indices).
+std::vector<std::vector<int>> rerank(const LeaveOneOut& run, const std::vector<std::vector<RerankCandidate>>& shortlists,
+                                     const RerankingOptions& options) {
+  std::vector<std::vector<int>> reranked;
+  for (size_t q = 0; q < shortlists.size(); ++q) {
     std::vector<int> order;
-    for (const RerankedCandidate& c : rerank_by_verification(run.cameras[q], candidates, options)) {
+    for (const RerankedCandidate& c : rerank_by_verification(run.cameras[q], shortlists[q], options)) {
       order.push_back(run.retrieved[q][c.candidate]);
     }
     reranked.push_back(std::move(order));
@@ -142,23 +152,12 @@ RerankingOptions options_for(const LeaveOneOut& run) {
 // therefore ranks the nearest-centre camera in the top 3 for about 70 % of queries, and
 // in the top 10 for all of them; the top 3 holds one of the three nearest cameras.
 // Re-ranking the top 10 by the parallax of verified matches (which grows with the
-// distance between the centres) puts the nearest-centre camera in the top 3 for all 25.
-class HerzJesuLeaveOneOut : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    if (!testing::shared_data_dir().empty()) run_ = new LeaveOneOut(run_global_retrieval("herzjesu-P25"));
-  }
-  static void TearDownTestSuite() {
-    delete run_;
-    run_ = nullptr;
-  }
-  static LeaveOneOut* run_;
-};
-LeaveOneOut* HerzJesuLeaveOneOut::run_ = nullptr;
-
-TEST_F(HerzJesuLeaveOneOut, GlobalRetrievalRetrievesNearbyCameras) {
+// distance between the centres) puts the nearest-centre camera in the top 3 for all 25;
+// by the verified inlier count, which rewards the overlapping same-pass neighbours, for
+// about 80 %.
+TEST(HerzJesuLeaveOneOut, ReRankingByParallaxPutsTheNearestCameraInTheTop3) {
   OBSCURA_REQUIRE_DATA();
-  const LeaveOneOut& run = *run_;
+  const LeaveOneOut run = run_global_retrieval("herzjesu-P25");
   const int n = static_cast<int>(run.images.size());
   int near_in_top3 = 0;
   for (int q = 0; q < n; ++q) {
@@ -168,29 +167,19 @@ TEST_F(HerzJesuLeaveOneOut, GlobalRetrievalRetrievesNearbyCameras) {
     }
     near_in_top3 += near;
   }
-  const int nearest_in_top3 = nearest_in_top(run, run.retrieved, 3);
-  const int nearest_in_top10 = nearest_in_top(run, run.retrieved, 10);
-  std::printf("herzjesu-P25 leave-one-out, %d queries, global VLAD: nearest camera in top 3: %d, in top 10: %d; "
-              "one of the 3 nearest in top 3: %d\n",
-              n, nearest_in_top3, nearest_in_top10, near_in_top3);
-  EXPECT_GE(nearest_in_top10, 0.9 * n);
-  EXPECT_GE(near_in_top3, 0.9 * n);
-  EXPECT_GE(nearest_in_top3, 0.6 * n);
-}
-
-TEST_F(HerzJesuLeaveOneOut, ReRankingByParallaxPutsTheNearestCameraInTheTop3) {
-  OBSCURA_REQUIRE_DATA();
-  const LeaveOneOut& run = *run_;
-  const int n = static_cast<int>(run.images.size());
+  const auto shortlists = match_shortlists(run, 10);
   RerankingOptions options = options_for(run);
-  const auto by_parallax = rerank(run, 10, options);
+  const auto by_parallax = rerank(run, shortlists, options);
   options.score = RerankScore::kInliers;
-  const auto by_inliers = rerank(run, 10, options);
-  std::printf("herzjesu-P25 leave-one-out, %d queries, nearest camera in top 3 / top 1: global %d / %d, top 10 "
-              "re-ranked by parallax %d / %d, by inliers %d / %d\n",
+  const auto by_inliers = rerank(run, shortlists, options);
+  std::printf("herzjesu-P25 leave-one-out, %d queries, nearest camera in top 3 / top 1: global %d / %d (in top 10: "
+              "%d; one of the 3 nearest in top 3: %d), top 10 re-ranked by parallax %d / %d, by inliers %d / %d\n",
               n, nearest_in_top(run, run.retrieved, 3), nearest_in_top(run, run.retrieved, 1),
-              nearest_in_top(run, by_parallax, 3), nearest_in_top(run, by_parallax, 1),
-              nearest_in_top(run, by_inliers, 3), nearest_in_top(run, by_inliers, 1));
+              nearest_in_top(run, run.retrieved, 10), near_in_top3, nearest_in_top(run, by_parallax, 3),
+              nearest_in_top(run, by_parallax, 1), nearest_in_top(run, by_inliers, 3), nearest_in_top(run, by_inliers, 1));
+  EXPECT_GE(nearest_in_top(run, run.retrieved, 10), 0.9 * n);
+  EXPECT_GE(near_in_top3, 0.9 * n);
+  EXPECT_GE(nearest_in_top(run, run.retrieved, 3), 0.6 * n);
   EXPECT_GE(nearest_in_top(run, by_parallax, 3), 0.9 * n);
   EXPECT_GT(nearest_in_top(run, by_parallax, 3), nearest_in_top(run, run.retrieved, 3));
   EXPECT_GT(nearest_in_top(run, by_parallax, 1), nearest_in_top(run, run.retrieved, 1));
@@ -202,7 +191,7 @@ TEST(FountainLeaveOneOut, ReRankingByParallaxKeepsTheNearestCameraInTheTop3) {
   OBSCURA_REQUIRE_DATA();
   const LeaveOneOut run = run_global_retrieval("fountain-P11");
   const int n = static_cast<int>(run.images.size());
-  const auto by_parallax = rerank(run, 10, options_for(run));
+  const auto by_parallax = rerank(run, match_shortlists(run, 10), options_for(run));
   std::printf("fountain-P11 leave-one-out, %d queries, nearest camera in top 3 / top 1: global %d / %d, re-ranked "
               "by parallax %d / %d\n",
               n, nearest_in_top(run, run.retrieved, 3), nearest_in_top(run, run.retrieved, 1),
