@@ -62,6 +62,7 @@ struct Candidate {
   int reference = 0;
   float score = 0;
   std::vector<Match> matches;
+  int retrieval_rank = 0;          // position in the global retrieval order
   RerankedCandidate verification;  // with re-ranking
 };
 
@@ -574,8 +575,9 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
 
   MatcherOptions matcher = impl.matcher;
   matcher.top_n = options.matches_per_pair;
-  for (Candidate& candidate : candidates) {
-    candidate.matches = match_features(features, impl.references[candidate.reference].features, matcher);
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    candidates[c].retrieval_rank = static_cast<int>(c);
+    candidates[c].matches = match_features(features, impl.references[candidates[c].reference].features, matcher);
   }
   result.timings.match_ms = clock.lap_ms();
   if (options.rerank) {
@@ -583,7 +585,13 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   } else if (static_cast<int>(candidates.size()) > options.top_k) {
     candidates.resize(options.top_k);
   }
-  for (const Candidate& candidate : candidates) result.retrieved.push_back(impl.references[candidate.reference].name);
+  std::vector<std::string> retrieved;
+  for (const Candidate& candidate : candidates) retrieved.push_back(impl.references[candidate.reference].name);
+  // The pose estimators take the references as a set, but their random sampling follows
+  // the input order; in the global retrieval order, re-ranking changes a pose only
+  // through the references it keeps.
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.retrieval_rank < b.retrieval_rank; });
   result.timings.rerank_ms = clock.lap_ms();
 
   std::vector<Candidate> usable = impl.estimate(query, candidates, features, options, &result);
@@ -613,6 +621,13 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     impl.refine_with_segments(query, query_labels, usable, features, options, &result);
     result.timings.pose_ms += clock.lap_ms();
   }
+  // Reported best first, as retrieved and re-ranked.
+  std::stable_sort(result.references.begin(), result.references.end(),
+                   [&](const ReferenceOutcome& a, const ReferenceOutcome& b) {
+                     return std::find(retrieved.begin(), retrieved.end(), a.name) <
+                            std::find(retrieved.begin(), retrieved.end(), b.name);
+                   });
+  result.retrieved = std::move(retrieved);
   result.timings.total_ms = clock.total_ms();
   return result;
 }

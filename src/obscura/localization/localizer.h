@@ -46,9 +46,9 @@ struct LocalizeOptions {
   // by global similarity (0: top_k) are matched with the query, verified by a two-view
   // relative pose (Sampson error within max_epipolar_error_px, rerank_min_inliers
   // inliers) and ordered by `rerank`; the first top_k are used. Nothing: the global
-  // order. With the shortlist at top_k this reorders the references the localizer
-  // matches anyway, for a few milliseconds of RANSAC; a longer shortlist costs its
-  // extra matching.
+  // order. With the shortlist at top_k this reorders (for reports and evaluation) the
+  // references the localizer matches anyway, for a few milliseconds of RANSAC each, and
+  // leaves the pose as it is; a longer shortlist costs its extra matching.
   std::optional<RerankScore> rerank = RerankScore::kParallax;
   int rerank_shortlist = 0;
   int rerank_min_inliers = 15;
@@ -123,7 +123,7 @@ struct LocalizationResult {
   int num_tracks_agreeing = 0;   // E5+1 with the track check: tracks the pose reprojects
   std::vector<ReferenceOutcome> references;
   // Every reference retrieved (and re-ranked), best first, before those with too few
-  // matches were dropped from `references`.
+  // matches were dropped from `references` (which lists the rest in the same order).
   std::vector<std::string> retrieved;
   StageTimings timings;
   cv::Mat obfuscated_query;      // the image the query was matched as
