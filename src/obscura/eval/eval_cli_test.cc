@@ -62,6 +62,12 @@ TEST_F(EvalCliTest, LeaveOneOutWritesResultsMetricsAndReport) {
   EXPECT_GT(bandwidth["map_bytes_per_reference"]["images"].get<double>(), 100000);
   EXPECT_EQ(bandwidth["map_bytes_per_reference"]["labels"].get<double>(), 0);
   EXPECT_EQ(bandwidth["features_1000"]["sift"]["bytes"], 260000);
+  // Retrieval judged by the true camera centres: with three references per query, the
+  // nearest is always among the top 3, and the table says so.
+  const nlohmann::json retrieval = metrics(out, "retrieval.json");
+  EXPECT_EQ(retrieval["queries"], 4);
+  EXPECT_EQ(retrieval["nearest_in_top3"], 4);
+  EXPECT_NE(run.output.find("retrieval: nearest-centre reference first for"), std::string::npos) << run.output;
   EXPECT_EQ(m["queries"], 4);
   // Four views spanning 3 m of the facade: every query localizes to a few centimetres.
   EXPECT_GE(m["recall"]["0.05m_1deg"].get<double>(), 0.75) << m.dump(2);
