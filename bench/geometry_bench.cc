@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "obscura/estimators/absolute_pose.h"
+#include "obscura/estimators/relative_pose.h"
 #include "obscura/estimators/semi_generalized_pose.h"
 #include "obscura/geometry/synthetic.h"
 #include "obscura/solvers/e5p1.h"
@@ -226,6 +227,34 @@ void BM_P3PRansac(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_P3PRansac)->Unit(benchmark::kMillisecond);
+
+// One query-reference pair, 1000 matches, 1 px noise, 50 % outliers: what re-ranking
+// verifies per retrieved reference (with the re-ranking's 1000-iteration cap).
+void BM_RelativePoseRansac(benchmark::State& state) {
+  Random random(6);
+  const PoseMatrix camera1 = random_view(random), camera2 = random_view(random);
+  std::vector<Eigen::Vector2d> points1, points2;
+  while (points1.size() < 1000) {
+    const Eigen::Vector3d X(random.uniform(-5, 5), random.uniform(-2, 2), random.uniform(-2, 2));
+    Eigen::Vector2d p1, p2;
+    if (!project(camera1, X, &p1) || !project(camera2, X, &p2)) continue;
+    if (random.uniform() < 0.5) {
+      p1 = Eigen::Vector2d(random.uniform(0, 1000), random.uniform(0, 800));
+      p2 = Eigen::Vector2d(random.uniform(0, 1000), random.uniform(0, 800));
+    }
+    points1.push_back(p1 + Eigen::Vector2d(random.normal(), random.normal()));
+    points2.push_back(p2 + Eigen::Vector2d(random.normal(), random.normal()));
+  }
+  RelativePoseOptions options;
+  options.ransac.max_iterations = 1000;
+  for (auto _ : state) {
+    ++options.ransac.seed;
+    const RelativePoseEstimate estimate = estimate_relative_pose(kCamera, points1, kCamera, points2, options);
+    if (!estimate.success) state.SkipWithError("estimation failed");
+    benchmark::DoNotOptimize(estimate.cam2_from_cam1);
+  }
+}
+BENCHMARK(BM_RelativePoseRansac)->Unit(benchmark::kMillisecond);
 
 // 10 references x 100 matches, 1 px noise, 50 % outliers.
 void BM_E5p1Ransac(benchmark::State& state) {
