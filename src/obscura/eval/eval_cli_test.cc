@@ -164,8 +164,10 @@ TEST_F(EvalCliTest, ShardsMergeToTheUnshardedResult) {
   EXPECT_FALSE(fs::exists(dir_ / "whole" / "map.obscura"));
   const auto built_at = fs::last_write_time(shared_map);
   for (int i = 0; i < 2; ++i) {
+    std::string shard = "s";
+    shard += std::to_string(i);  // one step: GCC 12 misreads "s" + to_string() as an overlapping copy
     const auto run = run_command(common + " --shard " + std::to_string(i) + "/2 --out " +
-                                 shell_quote((dir_ / ("s" + std::to_string(i))).string()));
+                                 shell_quote((dir_ / shard).string()));
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   EXPECT_EQ(fs::last_write_time(shared_map), built_at) << "reused, not rebuilt";

@@ -347,7 +347,7 @@ std::vector<Candidate> Localizer::Impl::retrieve(const QueryInput& query, const 
       return {};
     }
     for (size_t i = 0; i < references.size(); ++i) {
-      if (references[i].name != query.exclude_reference) candidates.push_back({static_cast<int>(i), 0.0f, {}});
+      if (references[i].name != query.exclude_reference) candidates.push_back({static_cast<int>(i), 0.0f, {}, {}});
     }
     return candidates;
   }
@@ -359,7 +359,7 @@ std::vector<Candidate> Localizer::Impl::retrieve(const QueryInput& query, const 
   for (const RetrievalHit& hit :
        index->search(*descriptor, wanted, index->descriptors().method, query.exclude_reference)) {
     const auto it = index_of.find(index->descriptors().names[hit.index]);
-    if (it != index_of.end()) candidates.push_back({it->second, hit.score, {}});
+    if (it != index_of.end()) candidates.push_back({it->second, hit.score, {}, {}});
   }
   return candidates;
 }
