@@ -64,18 +64,11 @@ class AbsolutePoseProblem {
   }
 
   RansacScore score(const PoseMatrix& pose, double bound) const {
-    RansacScore score{0, 0};
+    MsacScore score(threshold2_, bound);
     for (int i = 0; i < num_data(); ++i) {
-      const double e2 = squared_error(pose, i);
-      if (e2 < threshold2_) {
-        score.cost += e2;
-        ++score.num_inliers;
-      } else {
-        score.cost += threshold2_;
-      }
-      if (score.cost > bound) return {std::numeric_limits<double>::infinity(), 0};
+      if (!score.add(squared_error(pose, i))) break;
     }
-    return score;
+    return score.result();
   }
 
   std::vector<int> inliers(const PoseMatrix& pose) const {

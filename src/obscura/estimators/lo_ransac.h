@@ -19,6 +19,29 @@ struct RansacScore {
   int num_inliers = 0;
 };
 
+// A RansacScore summed datum by datum. A model is abandoned (infinite cost, as a default
+// RansacScore) as soon as its cost passes `bound`, the best model's so far: it cannot win.
+class MsacScore {
+ public:
+  MsacScore(double threshold2, double bound) : threshold2_(threshold2), bound_(bound) {}
+
+  // Adds one datum's squared error; false once the model is abandoned.
+  bool add(double squared_error) {
+    if (squared_error < threshold2_) {
+      score_.cost += squared_error;
+      ++score_.num_inliers;
+    } else {
+      score_.cost += threshold2_;
+    }
+    return score_.cost <= bound_;
+  }
+  RansacScore result() const { return score_.cost <= bound_ ? score_ : RansacScore{}; }
+
+ private:
+  double threshold2_, bound_;
+  RansacScore score_{0, 0};
+};
+
 // What LO-RANSAC needs from a problem.
 //   sample_size()       data per minimal sample (sets the iteration bound)
 //   num_data()          data points scored

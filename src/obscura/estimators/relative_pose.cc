@@ -10,36 +10,15 @@
 #include "obscura/estimators/lo_ransac.h"
 #include "obscura/estimators/match_order.h"
 #include "obscura/estimators/pose_refinement.h"
+#include "obscura/estimators/sampson_error.h"
 #include "obscura/geometry/pose_matrix.h"
+#include "obscura/geometry/skew.h"
 #include "obscura/solvers/essential_5pt.h"
 #include "obscura/solvers/essential_decomposition.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
 namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  return (Eigen::Matrix3d() << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0).finished();
-}
-
-// 1 / f² of both images: the Sampson gradient is taken with respect to pixels.
-struct SampsonWeights {
-  double x1, y1, x2, y2;
-};
-
-// Squared Sampson error in pixels of x2ᵀ E x1 = 0; infinite where it is undefined.
-double squared_sampson(const Eigen::Matrix3d& E, const SampsonWeights& w, const Eigen::Vector3d& x1,
-                       const Eigen::Vector3d& x2, double* residual = nullptr, double* gradient2 = nullptr) {
-  const Eigen::Vector3d Ex1 = E * x1;
-  const Eigen::Vector3d Etx2 = E.transpose() * x2;
-  const double c = x2.dot(Ex1);
-  const double g = w.x2 * Ex1.x() * Ex1.x() + w.y2 * Ex1.y() * Ex1.y() + w.x1 * Etx2.x() * Etx2.x() +
-                   w.y1 * Etx2.y() * Etx2.y();
-  if (!(g > 0)) return std::numeric_limits<double>::infinity();
-  if (residual) *residual = c;
-  if (gradient2) *gradient2 = g;
-  return c * c / g;
-}
 
 class RelativePoseProblem {
  public:
@@ -82,19 +61,12 @@ class RelativePoseProblem {
   static Eigen::Matrix3d essential(const PoseMatrix& pose) { return skew(pose.t) * pose.R; }
 
   RansacScore score(const PoseMatrix& pose, double bound) const {
-    RansacScore score{0, 0};
+    MsacScore score(threshold2_, bound);
     const Eigen::Matrix3d E = essential(pose);
     for (size_t i = 0; i < x1_.size(); ++i) {
-      const double e2 = squared_sampson(E, weights_, x1_[i], x2_[i]);
-      if (e2 < threshold2_) {
-        score.cost += e2;
-        ++score.num_inliers;
-      } else {
-        score.cost += threshold2_;
-      }
-      if (score.cost > bound) return {std::numeric_limits<double>::infinity(), 0};
+      if (!score.add(squared_sampson(E, weights_, x1_[i], x2_[i]))) break;
     }
-    return score;
+    return score.result();
   }
 
   std::vector<char> inlier_mask(const PoseMatrix& pose) const {
@@ -125,27 +97,13 @@ class RelativePoseProblem {
       double cost = 0;
       for (size_t i = 0; i < x1_.size(); ++i) {
         if (!mask[i]) continue;
-        const Eigen::Vector3d& x1 = x1_[i];
-        const Eigen::Vector3d& x2 = x2_[i];
-        double c = 0, g = 0;
-        const double s = squared_sampson(E, weights_, x1, x2, &c, &g);
+        SampsonTerms terms;
+        const double s = squared_sampson(E, weights_, x1_[i], x2_[i], &terms);
         if (!std::isfinite(s)) continue;
         cost += loss_.cost(s);
         if (!JtJ) continue;
-        // r = c / √g: dr = dc / √g - r dg / (2 g).
-        const Eigen::Vector3d Ex1 = E * x1;
-        const Eigen::Vector3d Etx2 = E.transpose() * x2;
-        const double inverse_sqrt_g = 1.0 / std::sqrt(g);
-        const double r = c * inverse_sqrt_g;
-        Eigen::Matrix<double, 1, 6> J;
-        for (int k = 0; k < 6; ++k) {
-          const Eigen::Vector3d dEx1 = dE[k] * x1;
-          const Eigen::Vector3d dEtx2 = dE[k].transpose() * x2;
-          const double dc = x2.dot(dEx1);
-          const double dg = 2 * (weights_.x2 * Ex1.x() * dEx1.x() + weights_.y2 * Ex1.y() * dEx1.y() +
-                                 weights_.x1 * Etx2.x() * dEtx2.x() + weights_.y1 * Etx2.y() * dEtx2.y());
-          J[k] = dc * inverse_sqrt_g - 0.5 * r * dg / g;
-        }
+        const Eigen::Matrix<double, 1, 6> J = sampson_residual_jacobian(E, dE, weights_, x1_[i], x2_[i], terms);
+        const double r = terms.residual / std::sqrt(terms.gradient2);
         const double w = loss_.weight(s);
         JtJ->selfadjointView<Eigen::Lower>().rankUpdate(J.transpose(), w);
         *Jtr += (w * r) * J.transpose();

@@ -7,23 +7,21 @@
 #include "obscura/estimators/lo_ransac.h"
 #include "obscura/estimators/match_order.h"
 #include "obscura/estimators/pose_refinement.h"
+#include "obscura/estimators/sampson_error.h"
 #include "obscura/geometry/pose_matrix.h"
+#include "obscura/geometry/skew.h"
 #include "obscura/solvers/e5p1.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
 namespace {
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  return (Eigen::Matrix3d() << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0).finished();
-}
-
 // Matches of all views, flattened; each view's matches are contiguous (best first when
 // scored) and its data carries the Sampson weights 1/f² of both images.
 struct ViewData {
   PoseMatrix ref_from_world;
   int begin = 0, size = 0;
-  double w_query_x, w_query_y, w_ref_x, w_ref_y;  // 1 / f²
+  SampsonWeights weights;  // first: the reference image, second: the query
 };
 
 class SemiGeneralizedProblem {
@@ -103,35 +101,16 @@ class SemiGeneralizedProblem {
     return skew(query_from_ref.t) * query_from_ref.R;
   }
 
-  // Squared Sampson error in pixels; infinite where the epipolar geometry is undefined.
-  static double squared_sampson(const Eigen::Matrix3d& E, const ViewData& view, const Eigen::Vector3d& xq,
-                                const Eigen::Vector3d& xr) {
-    const Eigen::Vector3d Exr = E * xr;
-    const Eigen::Vector3d Etxq = E.transpose() * xq;
-    const double c = xq.dot(Exr);
-    const double g = view.w_query_x * Exr.x() * Exr.x() + view.w_query_y * Exr.y() * Exr.y() +
-                     view.w_ref_x * Etxq.x() * Etxq.x() + view.w_ref_y * Etxq.y() * Etxq.y();
-    if (!(g > 0)) return std::numeric_limits<double>::infinity();
-    return c * c / g;
-  }
-
   RansacScore score(const PoseMatrix& pose, double bound) const {
-    RansacScore score{0, 0};
+    MsacScore score(threshold2_, bound);
     for (const ViewData& view : views_) {
       if (view.size == 0) continue;
       const Eigen::Matrix3d E = essential(pose, view);
       for (int i = view.begin; i < view.begin + view.size; ++i) {
-        const double e2 = squared_sampson(E, view, query_[i], reference_[i]);
-        if (e2 < threshold2_) {
-          score.cost += e2;
-          ++score.num_inliers;
-        } else {
-          score.cost += threshold2_;
-        }
+        if (!score.add(squared_sampson(E, view.weights, reference_[i], query_[i]))) return score.result();
       }
-      if (score.cost > bound) return {std::numeric_limits<double>::infinity(), 0};
     }
-    return score;
+    return score.result();
   }
 
   std::vector<char> inlier_mask(const PoseMatrix& pose) const {
@@ -140,7 +119,7 @@ class SemiGeneralizedProblem {
       if (view.size == 0) continue;
       const Eigen::Matrix3d E = essential(pose, view);
       for (int i = view.begin; i < view.begin + view.size; ++i) {
-        mask[i] = squared_sampson(E, view, query_[i], reference_[i]) < threshold2_;
+        mask[i] = squared_sampson(E, view.weights, reference_[i], query_[i]) < threshold2_;
       }
     }
     return mask;
@@ -171,30 +150,14 @@ class SemiGeneralizedProblem {
         }
         for (int i = view.begin; i < view.begin + view.size; ++i) {
           if (!mask[i]) continue;
-          const Eigen::Vector3d& xq = query_[i];
-          const Eigen::Vector3d& xr = reference_[i];
-          const Eigen::Vector3d Exr = E * xr;
-          const Eigen::Vector3d Etxq = E.transpose() * xq;
-          const double c = xq.dot(Exr);
-          const double g = view.w_query_x * Exr.x() * Exr.x() + view.w_query_y * Exr.y() * Exr.y() +
-                           view.w_ref_x * Etxq.x() * Etxq.x() + view.w_ref_y * Etxq.y() * Etxq.y();
-          if (!(g > 0)) continue;
-          const double inverse_sqrt_g = 1.0 / std::sqrt(g);
-          const double r = c * inverse_sqrt_g;
+          SampsonTerms terms;
+          if (!std::isfinite(squared_sampson(E, view.weights, reference_[i], query_[i], &terms))) continue;
+          const double r = terms.residual * (1.0 / std::sqrt(terms.gradient2));
           const double s = r * r;
           cost += loss_.cost(s);
           if (!JtJ) continue;
-          // r = c / √g: dr = dc / √g - c dg / (2 g^{3/2}), with dc = xqᵀ dE xr and
-          // dg = 2 Σ w (E xr)_k (dE xr)_k + 2 Σ w (Eᵀ xq)_k (dEᵀ xq)_k over k = x, y.
-          Eigen::Matrix<double, 1, 6> J;
-          for (int k = 0; k < 6; ++k) {
-            const Eigen::Vector3d dExr = dE[k] * xr;
-            const Eigen::Vector3d dEtxq = dE[k].transpose() * xq;
-            const double dc = xq.dot(dExr);
-            const double dg = 2 * (view.w_query_x * Exr.x() * dExr.x() + view.w_query_y * Exr.y() * dExr.y() +
-                                   view.w_ref_x * Etxq.x() * dEtxq.x() + view.w_ref_y * Etxq.y() * dEtxq.y());
-            J[k] = dc * inverse_sqrt_g - 0.5 * r * dg / g;
-          }
+          const Eigen::Matrix<double, 1, 6> J =
+              sampson_residual_jacobian(E, dE, view.weights, reference_[i], query_[i], terms);
           const double w = loss_.weight(s);
           JtJ->selfadjointView<Eigen::Lower>().rankUpdate(J.transpose(), w);
           *Jtr += (w * r) * J.transpose();
@@ -234,10 +197,8 @@ void flatten_views(const Camera& query_camera, const std::vector<ReferenceView>&
     ViewData& d = data[v];
     d.ref_from_world = PoseMatrix(view.cam_from_world);
     d.begin = static_cast<int>(query.size());
-    d.w_query_x = wqx;
-    d.w_query_y = wqy;
-    d.w_ref_x = 1 / (view.camera.focal_x() * view.camera.focal_x());
-    d.w_ref_y = 1 / (view.camera.focal_y() * view.camera.focal_y());
+    d.weights = {1 / (view.camera.focal_x() * view.camera.focal_x()),
+                 1 / (view.camera.focal_y() * view.camera.focal_y()), wqx, wqy};
     for (const int i : order_by_score(static_cast<int>(view.query_points.size()), view.scores)) {
       const auto q = query_camera.pixel_to_normalized(view.query_points[i]);
       const auto r = view.camera.pixel_to_normalized(view.reference_points[i]);

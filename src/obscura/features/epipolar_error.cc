@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "obscura/geometry/skew.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
@@ -15,12 +16,6 @@ Eigen::Matrix3d ideal_intrinsics(const Camera& camera) {
   K(0, 2) = camera.principal_x();
   K(1, 2) = camera.principal_y();
   return K;
-}
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
 }
 
 }  // namespace

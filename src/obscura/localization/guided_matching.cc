@@ -8,14 +8,11 @@
 #include <Eigen/Geometry>
 #include <opencv2/core/hal/hal.hpp>
 
+#include "obscura/geometry/skew.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
 namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  return (Eigen::Matrix3d() << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0).finished();
-}
 
 // Undistorted normalized bearings (x, y, 1); nothing where a pixel cannot be undistorted.
 std::vector<std::optional<Eigen::Vector3d>> bearings(const Features& features, const Camera& camera) {

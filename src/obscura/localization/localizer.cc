@@ -67,6 +67,27 @@ struct Candidate {
   RerankedCandidate verification;  // with re-ranking
 };
 
+// The pixels of each match in the query and the reference, and its confidence, appended to
+// a solver's input (ReferenceView, RerankCandidate).
+template <typename Correspondences>
+void add_matched_pixels(const std::vector<Match>& matches, const Features& query, const Features& reference,
+                        Correspondences* out) {
+  for (const Match& match : matches) {
+    const Keypoint& q = query.keypoints[match.query];
+    const Keypoint& r = reference.keypoints[match.reference];
+    out->query_points.emplace_back(q.x, q.y);
+    out->reference_points.emplace_back(r.x, r.y);
+    out->scores.push_back(match.confidence);
+  }
+}
+
+Candidate retrieved_candidate(int reference, float score) {
+  Candidate candidate;
+  candidate.reference = reference;
+  candidate.score = score;
+  return candidate;
+}
+
 // References retrieved by global similarity: the re-ranking shortlist, or top_k.
 int references_retrieved(const LocalizeOptions& options) {
   return options.rerank ? std::max(options.top_k, options.rerank_shortlist) : options.top_k;
@@ -347,7 +368,7 @@ std::vector<Candidate> Localizer::Impl::retrieve(const QueryInput& query, const 
       return {};
     }
     for (size_t i = 0; i < references.size(); ++i) {
-      if (references[i].name != query.exclude_reference) candidates.push_back({static_cast<int>(i), 0.0f, {}, {}});
+      if (references[i].name != query.exclude_reference) candidates.push_back(retrieved_candidate(static_cast<int>(i), 0.0f));
     }
     return candidates;
   }
@@ -359,7 +380,7 @@ std::vector<Candidate> Localizer::Impl::retrieve(const QueryInput& query, const 
   for (const RetrievalHit& hit :
        index->search(*descriptor, wanted, index->descriptors().method, query.exclude_reference)) {
     const auto it = index_of.find(index->descriptors().names[hit.index]);
-    if (it != index_of.end()) candidates.push_back({it->second, hit.score, {}, {}});
+    if (it != index_of.end()) candidates.push_back(retrieved_candidate(it->second, hit.score));
   }
   return candidates;
 }
@@ -373,13 +394,7 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
     ReferenceView view;
     view.cam_from_world = reference.cam_from_world;
     view.camera = reference.camera;
-    for (const Match& match : candidate.matches) {
-      const Keypoint& q = features.keypoints[match.query];
-      const Keypoint& r = reference.features.keypoints[match.reference];
-      view.query_points.emplace_back(q.x, q.y);
-      view.reference_points.emplace_back(r.x, r.y);
-      view.scores.push_back(match.confidence);
-    }
+    add_matched_pixels(candidate.matches, features, reference.features, &view);
     views.push_back(std::move(view));
   }
   SemiGeneralizedPoseOptions pose_options;
@@ -765,13 +780,7 @@ void Localizer::Impl::rerank(const QueryInput& query, const Features& features, 
     RerankCandidate input;
     input.camera = reference.camera;
     input.retrieval_score = candidate.score;
-    for (const Match& match : candidate.matches) {
-      const Keypoint& q = features.keypoints[match.query];
-      const Keypoint& r = reference.features.keypoints[match.reference];
-      input.query_points.emplace_back(q.x, q.y);
-      input.reference_points.emplace_back(r.x, r.y);
-      input.scores.push_back(match.confidence);
-    }
+    add_matched_pixels(candidate.matches, features, reference.features, &input);
     inputs.push_back(std::move(input));
   }
   std::vector<Candidate> reranked;

@@ -4,16 +4,9 @@
 
 #include <Eigen/Geometry>
 
+#include "obscura/geometry/skew.h"
+
 namespace obscura {
-namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-}  // namespace
 
 void decompose_essential(const Eigen::Matrix3d& essential, std::array<Eigen::Matrix3d, 2>* rotations, Eigen::Vector3d* t) {
   // Scale E to singular values (1, 1, 0), the scale of [t]× R with |t| = 1.
