@@ -58,6 +58,11 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
   command->add_option("--guided-ratio", o.guided_ratio, "Guided matching: ratio test among the candidates on a line")
       ->capture_default_str();
   command->add_option("--ransac-seed", o.seed, "Seed of the RANSAC sampler")->capture_default_str();
+  command->add_option("--ransac-min-iterations", o.ransac_min_iterations,
+                      "Pose RANSAC: samples drawn before the adaptive stop may end it")
+      ->capture_default_str();
+  command->add_option("--ransac-max-iterations", o.ransac_max_iterations, "Pose RANSAC: most samples drawn")
+      ->capture_default_str();
   command->add_option("--refine", args->refine,
                       "Pose refinement after estimation: none, segments (on segment-centroid matches; segment and "
                       "labels schemes) or segments+features (centroid matches added to the feature inliers)")

@@ -115,7 +115,7 @@ PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<Q
   pose_options.ransac.max_error = options.max_reprojection_error_px;
   pose_options.ransac.seed = options.seed;
   pose_options.ransac.max_iterations = options.ransac_max_iterations;
-  pose_options.ransac.min_iterations = std::min(pose_options.ransac.min_iterations, options.ransac_max_iterations);
+  pose_options.ransac.min_iterations = std::min(options.ransac_min_iterations, options.ransac_max_iterations);
   pose_options.min_inliers = min_inliers;
   return estimate_absolute_pose(camera, points2D, points3D, pose_options, scores);
 }
@@ -160,7 +160,8 @@ void LocalizeOptions::check() const {
   if (!(merge_radius_px >= 0)) fail("merge_radius must be >= 0");
   if (!(min_triangulation_angle_deg >= 0)) fail("min_triangulation_angle must be >= 0");
   if (min_inliers < 3) fail("min_inliers must be at least 3");
-  if (ransac_max_iterations < 1) fail("ransac_max_iterations must be at least 1");
+  if (ransac_max_iterations < 1) fail("--ransac-max-iterations must be at least 1, got {}", ransac_max_iterations);
+  if (ransac_min_iterations < 0) fail("--ransac-min-iterations must be >= 0, got {}", ransac_min_iterations);
   if (!(refine_max_error_px > 0)) fail("--refine-max-error must be positive, got {}", refine_max_error_px);
   segment_matching.check();
   if (!(e5p1_min_track_agreement >= 0 && e5p1_min_track_agreement <= 1)) {
@@ -186,6 +187,7 @@ nlohmann::json LocalizeOptions::to_json() const {
           {"max_triangulation_error_px", max_triangulation_error_px},
           {"min_inliers", min_inliers},
           {"seed", seed},
+          {"ransac_min_iterations", ransac_min_iterations},
           {"ransac_max_iterations", ransac_max_iterations},
           {"refine", pose_refinement_name(refine)},
           {"refine_max_error_px", refine_max_error_px},
@@ -401,7 +403,7 @@ void Localizer::Impl::estimate_e5p1(const QueryInput& query, const std::vector<C
   pose_options.ransac.max_error = options.max_epipolar_error_px;
   pose_options.ransac.seed = options.seed;
   pose_options.ransac.max_iterations = options.ransac_max_iterations;
-  pose_options.ransac.min_iterations = std::min(pose_options.ransac.min_iterations, options.ransac_max_iterations);
+  pose_options.ransac.min_iterations = std::min(options.ransac_min_iterations, options.ransac_max_iterations);
   pose_options.min_inliers = options.min_inliers;
   const PoseEstimate estimate = estimate_semi_generalized_pose(query.camera, views, pose_options);
   result->num_inliers = estimate.num_inliers;

@@ -90,6 +90,7 @@ struct LocalizeOptions {
   double guided_max_epipolar_distance_px = 4.0;  // band around each line, reference pixels
   double guided_ratio = 0.9;                      // ratio test among the candidates on a line
   uint64_t seed = 0;
+  int ransac_min_iterations = 100;  // samples drawn before the adaptive stop may end RANSAC
   int ransac_max_iterations = 10000;
   PoseRefinement refine = PoseRefinement::kNone;
   // Refinement: Sampson threshold (px) for the centroid (and feature) matches it uses.

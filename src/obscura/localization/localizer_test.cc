@@ -231,7 +231,9 @@ TEST_F(LocalizerTest, BadInputsAreErrors) {
                      +[](LocalizeOptions& o) { o.guided_ratio = 1.5; },
                      +[](LocalizeOptions& o) { o.guided_max_epipolar_distance_px = 0; },
                      +[](LocalizeOptions& o) { o.e5p1_min_track_agreement = 1.5; },
-                     +[](LocalizeOptions& o) { o.e5p1_min_tracks = 0; }}) {
+                     +[](LocalizeOptions& o) { o.e5p1_min_tracks = 0; },
+                     +[](LocalizeOptions& o) { o.ransac_min_iterations = -1; },
+                     +[](LocalizeOptions& o) { o.ransac_max_iterations = 0; }}) {
     LocalizeOptions spoiled;
     spoil(spoiled);
     EXPECT_THROW(original.localize(query("0004.jpg"), spoiled), Error);
