@@ -72,6 +72,18 @@ struct NearestPair {
   }
 };
 
+// One step of a strict scan in increasing index order over a (best, second) pair, written
+// as selects so that loops of it vectorize.
+[[gnu::always_inline]] inline void fold_nearer(float distance, int index, float& best_distance, int& best,
+                                               float& second_distance, int& second) {
+  const bool before_best = distance < best_distance;
+  const bool before_second = distance < second_distance;
+  second_distance = before_best ? best_distance : (before_second ? distance : second_distance);
+  second = before_best ? best : (before_second ? index : second);
+  best_distance = before_best ? distance : best_distance;
+  best = before_best ? index : best;
+}
+
 // One row of squared distances |q - d|² = |q|² + |d|² - 2 q.d (clamped against rounding
 // below zero) from its dot products, in place, while folding it into every column's two
 // nearest rows (structure of arrays, so the loop is branch-free and vectorizes). `row` is
@@ -91,13 +103,7 @@ struct NearestPair {
   // skip it (no stores) when none does.
   constexpr int kChunk = 16;
   const auto update = [&](int c) {
-    const float d = values[c];
-    const bool before_best = d < best_distance[c];
-    const bool before_second = d < second_distance[c];
-    second_distance[c] = before_best ? best_distance[c] : (before_second ? d : second_distance[c]);
-    second[c] = before_best ? best[c] : (before_second ? row : second[c]);
-    best_distance[c] = before_best ? d : best_distance[c];
-    best[c] = before_best ? row : best[c];
+    fold_nearer(values[c], row, best_distance[c], best[c], second_distance[c], second[c]);
   };
   int c0 = 0;
   for (; c0 + kChunk <= columns; c0 += kChunk) {
@@ -125,13 +131,7 @@ struct NearestPair {
     for (int l = 0; l < kLanes; ++l) any |= values[c + l] < second_distance[l];
     if (!any) continue;
     for (int l = 0; l < kLanes; ++l) {
-      const float d = values[c + l];
-      const bool before_best = d < best_distance[l];
-      const bool before_second = d < second_distance[l];
-      second_distance[l] = before_best ? best_distance[l] : (before_second ? d : second_distance[l]);
-      second[l] = before_best ? best[l] : (before_second ? c + l : second[l]);
-      best_distance[l] = before_best ? d : best_distance[l];
-      best[l] = before_best ? c + l : best[l];
+      fold_nearer(values[c + l], c + l, best_distance[l], best[l], second_distance[l], second[l]);
     }
   }
   NearestPair nearest;

@@ -67,7 +67,9 @@ class CannyObfuscator : public Obfuscator {
       : Obfuscator(std::move(resolved)), options_(options) {}
   ObfuscatedImage apply(const cv::Mat& image, const ObfuscationContext&) const override {
     ObfuscatedImage result;
-    result.image = canny_edges(to_bgr(image), options_);
+    // Grey input goes straight to the detector instead of through a BGR copy.
+    const bool grey = image.type() == CV_8UC1;
+    result.image = canny_edges(grey ? image : to_bgr(image), options_);
     result.two_valued = true;
     return result;
   }

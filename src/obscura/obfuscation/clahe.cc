@@ -118,20 +118,19 @@ void clahe_equalize(const cv::Mat& grey, double clip_limit, int tiles_x, int til
     }
   }
 
-  // Column geometry: each column blends tile columns left/right = floor(x/w - 0.5) and the
-  // next one, clamped to the grid. Columns are grouped by their tile pair.
+  // Column geometry: each column blends tile columns left = floor(x/w - 0.5) and left + 1,
+  // clamped to the grid. Columns sharing that pair form a run, numbered left + 1 (0 ..
+  // tiles_x); `column_run` holds each column's offset into the packed tables.
   const float inverse_width = 1.0f / static_cast<float>(tile_width);
-  std::vector<int> column_left(grey.cols), column_run(grey.cols);
+  const int runs = tiles_x + 1;
+  std::vector<int> column_run(grey.cols);
   std::vector<float> weight_right(grey.cols);
   for (int x = 0; x < grey.cols; ++x) {
     const float position = static_cast<float>(x) * inverse_width - 0.5f;
     const int left = static_cast<int>(std::floor(position));
     weight_right[x] = position - static_cast<float>(left);
-    column_left[x] = left;
+    column_run[x] = (std::clamp(left, -1, tiles_x - 1) + 1) * kLevels;
   }
-  // Runs are numbered by left + 1 (the left tile index -1 .. tiles_x - 1).
-  const int runs = tiles_x + 1;
-  for (int x = 0; x < grey.cols; ++x) column_run[x] = (std::clamp(column_left[x], -1, tiles_x - 1) + 1) * kLevels;
 
   std::vector<uint32_t> packed(static_cast<size_t>(runs) * kLevels);
   equalized.create(grey.size(), CV_8UC1);
