@@ -15,6 +15,8 @@ find_package(OpenMP REQUIRED)
 find_package(BLAS REQUIRED)
 find_package(faiss REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# cpp-httplib is built with OpenSSL (https); the service also drives TLS connections itself.
+find_package(OpenSSL 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(TESSERACT REQUIRED IMPORTED_TARGET tesseract lept)
@@ -34,4 +36,6 @@ target_link_libraries(obscura_deps INTERFACE
   faiss
   ${HDF5_C_LIBRARIES}
   PkgConfig::HTTPLIB
+  OpenSSL::SSL
+  OpenSSL::Crypto
   PkgConfig::TESSERACT)

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <random>
 
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,8 @@
 #include "obscura/service/api_key.h"
 #include "obscura/service/client.h"
 #include "obscura/service/load_generator.h"
+#include "obscura/service/malformed_requests.h"
+#include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
 
@@ -19,7 +22,9 @@ namespace obscura::cli {
 namespace {
 
 struct ClientArgs {
-  std::string server, image, camera, name, api_key_file;
+  std::string server, image, camera, name, api_key_file, ca_file;
+  bool allow_original = false;
+  size_t max_response_bytes = ClientOptions().max_response_bytes;
   uint64_t seed = 0;
   std::string solver;
   int top_k = 0;
@@ -27,12 +32,13 @@ struct ClientArgs {
   int timeout_s = 120;
   bool json = false;
   LoadTestOptions load;
+  double malformed_fraction = 0;
   CLI::Option* top_k_option = nullptr;
   CLI::Option* ransac_seed_option = nullptr;
 };
 
 void add_common_options(CLI::App* command, ClientArgs* args) {
-  command->add_option("--server", args->server, "Server URL, e.g. http://127.0.0.1:8080")->required();
+  command->add_option("--server", args->server, "Server URL, e.g. http://127.0.0.1:8080 or https://host:8443")->required();
   command->add_option("--image", args->image, "Query photo (stays on this machine)")->required();
   command->add_option("--camera", args->camera,
                       "Query intrinsics \"MODEL WIDTH HEIGHT PARAMS...\" (COLMAP models SIMPLE_PINHOLE, PINHOLE, "
@@ -46,6 +52,12 @@ void add_common_options(CLI::App* command, ClientArgs* args) {
   args->ransac_seed_option =
       command->add_option("--ransac-seed", args->ransac_seed, "Seed of the RANSAC sampler (default: the server's)");
   command->add_option("--timeout", args->timeout_s, "Seconds to wait for an answer")->capture_default_str();
+  command->add_option("--ca-file", args->ca_file,
+                      "https: PEM file of the CA(s) the server's certificate must chain to (default: the system's)");
+  command->add_flag("--allow-original", args->allow_original,
+                    "Send the photo unobfuscated when the server's map asks for originals (refused otherwise)");
+  command->add_option("--max-response-bytes", args->max_response_bytes, "Longest answer read from the server")
+      ->capture_default_str();
 }
 
 struct PreparedQuery {
@@ -65,7 +77,7 @@ PreparedQuery prepare(const ClientArgs& args, ServiceClient& client, const Globa
   const MapInfo map = client.map_info();
   std::optional<std::string> vocabulary;
   if (map.client_computes_descriptor) vocabulary = client.vocabulary();
-  const QueryEncoder encoder(map, vocabulary, models_dir(global.models_dir));
+  const QueryEncoder encoder(map, vocabulary, models_dir(global.models_dir), args.allow_original);
   const cv::Mat original = read_image(args.image);
   if (original.cols != query.camera.width || original.rows != query.camera.height) {
     fail("{} is {}x{} but --camera is {}x{}", args.image, original.cols, original.rows, query.camera.width,
@@ -78,6 +90,8 @@ PreparedQuery prepare(const ClientArgs& args, ServiceClient& client, const Globa
 ClientOptions client_options(const ClientArgs& args) {
   ClientOptions options;
   options.timeout_s = args.timeout_s;
+  options.ca_file = args.ca_file;
+  options.max_response_bytes = args.max_response_bytes;
   if (!args.api_key_file.empty()) options.api_key = read_api_key_file(args.api_key_file);
   return options;
 }
@@ -134,23 +148,48 @@ void add_bench_subcommand(CLI::App* client, const GlobalOptions& global) {
   CLI::App* command = client->add_subcommand(
       "bench",
       "Load-test a server: prepare one query as `client localize` does, then send it from --concurrency clients "
-      "back to back for --duration seconds. Prints JSON: requests/s, latency p50/p90/p99/mean/max (ms) of the "
-      "answers with status 200, errors by status (0: no answer).\n"
+      "back to back for --duration seconds (with --malformed, a seeded share of hostile requests). Prints JSON: "
+      "requests/s, latency p50/p90/p99/mean/max (ms) of the valid requests answered 200, statuses overall and by kind "
+      "(0: no answer), errors = answers other than expected.\n"
       "Exit codes: 0 no errors, 3 some requests failed, 1 error, 2 bad command line.");
   add_common_options(command, args.get());
   command->add_option("--concurrency", args->load.concurrency, "Clients sending at once")->capture_default_str();
   command->add_option("--duration", args->load.duration_s, "Seconds to send for")->capture_default_str();
+  command
+      ->add_option("--malformed", args->malformed_fraction,
+                   "Fraction of requests sent malformed over raw sockets (http only): truncated, wrong scheme, "
+                   "oversized, slow sender, compressed, no length, bad JSON, chunked; each is checked against the "
+                   "status a correct server answers it with")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  command->add_flag("--overload-ok", args->load.overload_expected,
+                    "Count 503 (overloaded) as an expected answer: a flood beyond the server's --queue");
   command->callback([args, &global] {
     args->load.check();
     const ClientOptions options = client_options(*args);
     PreparedQuery query;
+    MapInfo map;
     {
       ServiceClient client(args->server, options);
       query = prepare(*args, client, global);
+      map = client.map_info();
     }
-    const LoadReport report = run_load_test(args->load, [&](int) {
+    std::vector<RawRequest> malformed;
+    if (args->malformed_fraction > 0) {
+      malformed = malformed_requests(query.encoded, query.name, query.camera, read_file(args->image), map,
+                                     options.api_key);
+    }
+    const LoadReport report = run_load_test(args->load, [&](int thread) {
       auto client = std::make_shared<ServiceClient>(args->server, options);
-      return [client, &query]() -> LoadSample {
+      auto random = std::make_shared<std::mt19937_64>(args->seed * 1'000'003 + static_cast<uint64_t>(thread));
+      return [client, random, &query, &malformed, &args]() -> LoadSample {
+        if (!malformed.empty() && std::uniform_real_distribution<double>(0, 1)(*random) < args->malformed_fraction) {
+          const RawRequest& request = malformed[(*random)() % malformed.size()];
+          LoadSample sample = send_raw_request(args->server, request, args->timeout_s);
+          sample.kind = request.kind;
+          sample.expected_status = request.expected_status;
+          return sample;
+        }
         const ServiceReply reply = client->localize(query.encoded, query.name, query.camera, query.options);
         return {reply.status, reply.seconds};
       };

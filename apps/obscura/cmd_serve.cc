@@ -86,10 +86,16 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   command->add_option("--max-top-k", s.limits.max_top_k, "Largest top_k a request may ask for")
       ->capture_default_str();
-  command->add_option("--read-timeout", s.limits.read_timeout_s, "Seconds a client may take to send")
+  command->add_option("--max-jpeg-scans", s.limits.max_jpeg_scans,
+                      "Most progressive scans a JPEG query may hold (each costs a pass over the image)")
       ->capture_default_str();
-  command->add_option("--write-timeout", s.limits.write_timeout_s, "Seconds a client may take to receive")
+  command->add_option("--read-timeout", s.limits.read_timeout_s,
+                      "Seconds a client may take to send its whole request, head and body (408 after)")
       ->capture_default_str();
+  command->add_option("--write-timeout", s.limits.write_timeout_s, "Seconds a client may take to receive the answer")
+      ->capture_default_str();
+  command->add_option("--tls-cert", s.tls_certificate, "PEM certificate chain: serve https (with --tls-key)");
+  command->add_option("--tls-key", s.tls_private_key, "PEM private key of --tls-cert");
   add_localize_options(command, &args->localize);
   command->callback([args, &global] {
     ShutdownSignals signals;  // before any thread starts
@@ -101,8 +107,8 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global) {
     setup.models_dir = models_dir(global.models_dir);
     LocalizationServer server(args->map, setup, options);
     const int port = server.bind();
-    std::printf("obscura serve: listening on http://%s:%d (%zu references, scheme %s, %d threads, queue %d%s)\n",
-                options.bind_address.c_str(), port, server.localizer().num_references(),
+    std::printf("obscura serve: listening on %s://%s:%d (%zu references, scheme %s, %d threads, queue %d%s)\n",
+                options.tls_certificate.empty() ? "http" : "https", options.bind_address.c_str(), port, server.localizer().num_references(),
                 server.localizer().query_scheme().to_string().c_str(), options.threads, options.queue_capacity,
                 options.api_key.empty() ? "" : ", API key required");
     std::fflush(stdout);

@@ -81,9 +81,26 @@ void jpeg_on_message(j_common_ptr cinfo, int level) {
   manager->corrupt = true;
 }
 
+// Called between the input passes libjpeg makes; stops a file with too many scans.
+struct JpegScanLimit {
+  jpeg_progress_mgr pub;
+  int max_scans;
+};
+
+void jpeg_on_progress(j_common_ptr cinfo) {
+  const auto* limit = reinterpret_cast<const JpegScanLimit*>(cinfo->progress);
+  const auto* decompress = reinterpret_cast<j_decompress_ptr>(cinfo);
+  if (decompress->input_scan_number > limit->max_scans) {
+    auto* manager = reinterpret_cast<JpegErrorManager*>(cinfo->err);
+    std::snprintf(manager->message, sizeof(manager->message), "more than %d progressive scans", limit->max_scans);
+    std::longjmp(manager->jump, 1);
+  }
+}
+
 struct JpegDecodeContext {
   jpeg_decompress_struct cinfo{};
   JpegErrorManager error{};
+  JpegScanLimit scan_limit{};
   cv::Mat image;
   bool created = false;
   ~JpegDecodeContext() {
@@ -102,6 +119,11 @@ cv::Mat decode_jpeg(std::string_view bytes, const DecodeOptions& options, std::s
   }
   jpeg_create_decompress(&c->cinfo);
   c->created = true;
+  if (options.max_jpeg_scans > 0) {
+    c->scan_limit.pub.progress_monitor = jpeg_on_progress;
+    c->scan_limit.max_scans = options.max_jpeg_scans;
+    c->cinfo.progress = &c->scan_limit.pub;
+  }
   jpeg_mem_src(&c->cinfo, reinterpret_cast<const unsigned char*>(bytes.data()),
                static_cast<unsigned long>(bytes.size()));
   jpeg_read_header(&c->cinfo, TRUE);
@@ -482,6 +504,7 @@ void EncodeOptions::check() const {
 
 void DecodeOptions::check() const {
   if (max_pixels == 0) fail("max_pixels must be positive");
+  if (max_jpeg_scans < 0) fail("max_jpeg_scans {}: expected 0 (no limit) or more", max_jpeg_scans);
 }
 
 bool is_two_valued(const cv::Mat& image) {
@@ -523,6 +546,8 @@ std::string encode_image(const cv::Mat& image, ImageFormat format, const EncodeO
   }
   fail("unknown image format");
 }
+
+bool has_jpeg_signature(std::string_view bytes) { return is_jpeg(bytes); }
 
 bool has_image_signature(std::string_view bytes) {
   return is_jpeg(bytes) || is_png(bytes) || is_zstd(bytes) || is_pbm(bytes);

@@ -58,12 +58,16 @@ struct DecodeOptions {
   // Also accept formats decoded by OpenCV (TIFF, BMP, WebP, PGM/PPM, ...). Their size is
   // checked only after decoding, so a server reading untrusted bytes turns this off.
   bool allow_other_formats = true;
+  // A progressive JPEG may hold any number of scans, and each costs a pass over the
+  // whole image: more than this is refused as corrupt while decoding. 0: no limit.
+  int max_jpeg_scans = 0;
   void check() const;
 };
 
 // True when `bytes` start with the signature of JPEG, PNG, PBM (P4) or zstd: the inputs
 // decode_image reads itself, checking the pixel count from the header.
 bool has_image_signature(std::string_view bytes);
+bool has_jpeg_signature(std::string_view bytes);
 
 // Decodes bytes whose format is recognised from their signature: JPEG, PNG (any bit
 // depth), PBM (P4), PBM+zstd, and with allow_other_formats whatever OpenCV reads.

@@ -20,6 +20,10 @@ MapInfo MapInfo::from_json(const nlohmann::json& json) {
     info.references = json.at("references").get<int64_t>();
     info.retrieval = RetrievalConfig::from_json(json.at("retrieval"));
     info.client_computes_descriptor = json.at("client_computes_descriptor").get<bool>();
+    if (json.contains("limits")) {
+      info.max_request_bytes = json["limits"].value("max_request_bytes", size_t{0});
+      info.read_timeout_s = json["limits"].value("read_timeout_s", 0);
+    }
     return info;
   } catch (const nlohmann::json::exception& e) {
     fail("/v1/map: unexpected answer ({})", e.what());
@@ -34,8 +38,12 @@ struct QueryEncoder::Impl {
 };
 
 QueryEncoder::QueryEncoder(const MapInfo& map, const std::optional<std::string>& vocabulary,
-                           const fs::path& models_dir)
+                           const fs::path& models_dir, bool allow_original)
     : impl_(std::make_unique<Impl>()) {
+  if (map.scheme.method == "original" && !allow_original) {
+    fail("the server's map takes original photos (scheme \"original\"): refusing to send the unobfuscated photo "
+         "(pass --allow-original to send it anyway)");
+  }
   impl_->models_dir = models_dir;
   impl_->obfuscator = make_obfuscator(map.scheme, models_dir);
   if (map.client_computes_descriptor) {
@@ -70,32 +78,75 @@ std::string describe_error(const ServiceReply& reply) {
 void ClientOptions::check() const {
   if (connect_timeout_s < 1) fail("--connect-timeout must be at least 1 s");
   if (timeout_s < 1) fail("--timeout must be at least 1 s");
+  if (max_response_bytes == 0) fail("--max-response-bytes must be positive");
 }
 
 struct ServiceClient::Impl {
   std::string url;
+  size_t max_response_bytes = 0;
   httplib::Headers headers;
   std::unique_ptr<httplib::Client> http;
 
-  ServiceReply reply(const httplib::Result& result, const std::string& what, size_t bytes_sent,
-                     std::chrono::steady_clock::time_point start) const {
-    if (!result) fail("{}{}: no answer ({})", url, what, httplib::to_string(result.error()));
+  // Sends `request`, keeping at most max_response_bytes of the answer; throws when no
+  // (complete) answer comes.
+  ServiceReply send(httplib::Request request, const std::string& what, size_t bytes_sent) const {
+    std::string body;
+    bool over_limit = false;
+    request.content_receiver = [&](const char* data, size_t size, uint64_t, uint64_t) {
+      if (body.size() + size > max_response_bytes) {
+        over_limit = true;
+        return false;
+      }
+      body.append(data, size);
+      return true;
+    };
+    for (const auto& [name, value] : headers) request.headers.emplace(name, value);
+    const auto start = std::chrono::steady_clock::now();
+    const httplib::Result result = http->send(request);
+    if (over_limit) fail("{}{}: the answer is over {} bytes (--max-response-bytes)", url, what, max_response_bytes);
+    if (!result) {
+      std::string reason = httplib::to_string(result.error());
+      if (result.error() == httplib::Error::SSLServerVerification) {
+        reason += ": the server's certificate is not trusted for this host (give its CA with --ca-file)";
+      }
+      fail("{}{}: no answer ({})", url, what, reason);
+    }
     ServiceReply reply;
     reply.status = result->status;
     reply.bytes_sent = bytes_sent;
     reply.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    reply.body = nlohmann::json::parse(result->body, nullptr, /*allow_exceptions=*/false);
-    if (reply.body.is_discarded()) reply.body = result->body;
+    reply.raw_body = std::move(body);
+    reply.body = nlohmann::json::parse(reply.raw_body, nullptr, /*allow_exceptions=*/false);
+    if (reply.body.is_discarded()) reply.body = reply.raw_body;
     return reply;
+  }
+
+  ServiceReply get(const std::string& path) const {
+    httplib::Request request;
+    request.method = "GET";
+    request.path = path;
+    return send(std::move(request), path, 0);
   }
 };
 
 ServiceClient::ServiceClient(const std::string& url, const ClientOptions& options) : impl_(std::make_unique<Impl>()) {
   options.check();
-  if (url.rfind("http://", 0) != 0) fail("--server {}: expected http://HOST:PORT", url);
+  const bool https = url.rfind("https://", 0) == 0;
+  if (!https && url.rfind("http://", 0) != 0) fail("--server {}: expected http://HOST:PORT or https://HOST:PORT", url);
   impl_->url = url;
+  impl_->max_response_bytes = options.max_response_bytes;
   impl_->http = std::make_unique<httplib::Client>(url);
-  if (!impl_->http->is_valid()) fail("--server {}: expected http://HOST:PORT", url);
+  if (!impl_->http->is_valid()) fail("--server {}: expected http://HOST:PORT or https://HOST:PORT", url);
+  if (https) {
+    // Verified against --ca-file, else the system's CAs.
+    impl_->http->enable_server_certificate_verification(true);
+    if (!options.ca_file.empty()) {
+      if (!fs::is_regular_file(options.ca_file)) fail("--ca-file {}: no such file", options.ca_file.string());
+      impl_->http->set_ca_cert_path(options.ca_file.string());
+    }
+  } else if (!options.ca_file.empty()) {
+    fail("--ca-file is for https:// servers, not {}", url);
+  }
   impl_->http->set_connection_timeout(options.connect_timeout_s);
   impl_->http->set_read_timeout(options.timeout_s);
   impl_->http->set_write_timeout(options.timeout_s);
@@ -104,10 +155,7 @@ ServiceClient::ServiceClient(const std::string& url, const ClientOptions& option
 
 ServiceClient::~ServiceClient() = default;
 
-ServiceReply ServiceClient::get(const std::string& path) {
-  const auto start = std::chrono::steady_clock::now();
-  return impl_->reply(impl_->http->Get(path.c_str(), impl_->headers), path, 0, start);
-}
+ServiceReply ServiceClient::get(const std::string& path) { return impl_->get(path); }
 
 MapInfo ServiceClient::map_info() {
   const ServiceReply reply = get("/v1/map");
@@ -116,28 +164,32 @@ MapInfo ServiceClient::map_info() {
 }
 
 std::string ServiceClient::vocabulary() {
-  const httplib::Result result = impl_->http->Get("/v1/map/vocabulary", impl_->headers);
-  if (!result) fail("{}/v1/map/vocabulary: no answer ({})", impl_->url, httplib::to_string(result.error()));
-  if (result->status != 200) fail("{}/v1/map/vocabulary: status {}", impl_->url, result->status);
-  return result->body;
+  ServiceReply reply = get("/v1/map/vocabulary");
+  if (reply.status != 200) fail("{}/v1/map/vocabulary: server answered {}", impl_->url, describe_error(reply));
+  return std::move(reply.raw_body);
 }
 
 ServiceReply ServiceClient::localize(const EncodedQuery& query, const std::string& name, const Camera& camera,
                                      const QueryOptions& options) {
-  httplib::MultipartFormDataItems items;
-  items.push_back({"image", query.image, std::string("query") + std::string(image_format_extension(query.format)),
+  std::vector<MultipartPart> parts;
+  parts.push_back({"image", query.image, std::string("query") + std::string(image_format_extension(query.format)),
                    query.format == ImageFormat::jpg       ? "image/jpeg"
                    : query.format == ImageFormat::pbm_zst ? "application/zstd"
                                                           : "image/png"});
-  items.push_back({"query", query_json(name, camera, options).dump(), "", "application/json"});
+  parts.push_back({"query", query_json(name, camera, options).dump(), "", "application/json"});
   if (query.global_descriptor) {
-    items.push_back(
+    parts.push_back(
         {"global_descriptor", encode_global_descriptor(*query.global_descriptor), "", "application/octet-stream"});
   }
   size_t bytes = 0;
-  for (const httplib::MultipartFormData& item : items) bytes += item.content.size();
-  const auto start = std::chrono::steady_clock::now();
-  return impl_->reply(impl_->http->Post("/v1/localize", impl_->headers, items), "/v1/localize", bytes, start);
+  for (const MultipartPart& part : parts) bytes += part.content.size();
+  httplib::Request request;
+  request.method = "POST";
+  request.path = "/v1/localize";
+  const std::string boundary = multipart_boundary(parts);
+  request.body = multipart_body(parts, boundary);
+  request.headers.emplace("Content-Type", "multipart/form-data; boundary=" + boundary);
+  return impl_->send(std::move(request), "/v1/localize", bytes);
 }
 
 }  // namespace obscura

@@ -28,6 +28,9 @@ struct MapInfo {
   // The client computes the query's descriptor from its original photo (retrieval on
   // originals, as in the paper) with the vocabulary from GET /v1/map/vocabulary.
   bool client_computes_descriptor = false;
+  // The server's limits (0 when it does not say).
+  size_t max_request_bytes = 0;
+  int read_timeout_s = 0;
 
   // Throws naming the field when `json` is not a /v1/map answer.
   static MapInfo from_json(const nlohmann::json& json);
@@ -47,9 +50,10 @@ struct EncodedQuery {
 class QueryEncoder {
  public:
   // `vocabulary` is the serialized VLAD vocabulary (needed when the client computes
-  // descriptors).
+  // descriptors). Throws when the map's scheme is "original" (the photo itself would be
+  // sent) unless `allow_original`: a server must not be able to ask for the photo.
   QueryEncoder(const MapInfo& map, const std::optional<std::string>& vocabulary,
-               const std::filesystem::path& models_dir);
+               const std::filesystem::path& models_dir, bool allow_original = false);
   ~QueryEncoder();
   QueryEncoder(const QueryEncoder&) = delete;
   QueryEncoder& operator=(const QueryEncoder&) = delete;
@@ -66,6 +70,11 @@ struct ClientOptions {
   std::string api_key;  // sent as "Authorization: Bearer KEY" when not empty
   int connect_timeout_s = 10;
   int timeout_s = 120;  // read / write
+  // https: the CA certificates (PEM) the server's certificate must chain to; empty: the
+  // system's. The certificate is always verified, its name against the URL's host.
+  std::filesystem::path ca_file;
+  // Longest answer read from a server; a longer one is an error, not a memory hog.
+  size_t max_response_bytes = 256u << 20;
   void check() const;
 };
 
@@ -73,6 +82,7 @@ struct ClientOptions {
 struct ServiceReply {
   int status = 0;
   nlohmann::json body;
+  std::string raw_body;
   size_t bytes_sent = 0;  // request body payload: image + descriptor + query JSON
   double seconds = 0;
 };
@@ -83,7 +93,7 @@ std::string describe_error(const ServiceReply& reply);
 // A connection to one server. Not for concurrent use: give each thread its own.
 class ServiceClient {
  public:
-  // `url` like "http://127.0.0.1:8080". Throws when it is not an http URL.
+  // `url` like "http://127.0.0.1:8080" or "https://host:8443". Throws when it is neither.
   ServiceClient(const std::string& url, const ClientOptions& options);
   ~ServiceClient();
   ServiceClient(const ServiceClient&) = delete;

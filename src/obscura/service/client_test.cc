@@ -4,6 +4,7 @@
 
 #include "obscura/localization/localizer.h"
 #include "obscura/localization/map_database.h"
+#include "obscura/obfuscation/obfuscator.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"
@@ -38,6 +39,22 @@ TEST(ServiceClient, RefusesUrlsItCannotUse) {
   // Nothing listens on port 1: no answer is an error, not a reply.
   ServiceClient client("http://127.0.0.1:1", {});
   EXPECT_THROW(client.get("/healthz"), Error);
+}
+
+// Issue 18, defect 6: a server whose /v1/map advertised "original" got the photo itself.
+TEST(QueryEncoder, NeverSendsAnUnobfuscatedPhotoUnlessAllowed) {
+  MapInfo info;
+  info.scheme = resolve_scheme(ObfuscationScheme::parse("original"));
+  info.retrieval.method = "none";
+  try {
+    QueryEncoder encoder(info, std::nullopt, testing::shared_models_dir());
+    ADD_FAILURE() << "an encoder for the original scheme was made without --allow-original";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--allow-original"), std::string::npos) << e.what();
+  }
+  const QueryEncoder allowed(info, std::nullopt, testing::shared_models_dir(), /*allow_original=*/true);
+  cv::Mat photo(24, 32, CV_8UC3, cv::Scalar(10, 200, 30));
+  EXPECT_FALSE(allowed.encode(photo, "p.png", 0).image.empty());
 }
 
 // The client encodes a photo exactly as the localizer does for `obscura localize`, so

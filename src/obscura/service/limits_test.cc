@@ -1,6 +1,7 @@
 #include "obscura/service/limits.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <zlib.h>
 
@@ -34,6 +35,60 @@ std::string png_claiming(uint32_t width, uint32_t height) {
   const uint32_t crc = crc32(0, reinterpret_cast<const Bytef*>(png.data() + 12), 17);
   for (int k = 0; k < 4; ++k) png[29 + k] = static_cast<char>(crc >> (24 - 8 * k));
   return png;
+}
+
+// A progressive JPEG whose last scan is repeated `repeats` more times.
+std::string jpeg_with_repeated_scans(int repeats) {
+  cv::Mat image(64, 64, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  std::vector<uchar> encoded;
+  cv::imencode(".jpg", image, encoded, {cv::IMWRITE_JPEG_PROGRESSIVE, 1});
+  const std::string bytes(encoded.begin(), encoded.end());
+  const size_t last_scan = bytes.rfind("\xFF\xDA");
+  std::string out = bytes.substr(0, bytes.size() - 2);
+  for (int i = 0; i < repeats; ++i) out += bytes.substr(last_scan, bytes.size() - 2 - last_scan);
+  return out + "\xFF\xD9";
+}
+
+// Issue 18, defect 4: 2,000 repeated scans cost a worker 49 s of CPU.
+TEST(RequestLimits, JpegWithMoreScansThanTheLimitIsRefused) {
+  RequestLimits limits;
+  limits.max_jpeg_scans = 64;
+  try {
+    decode_query_image(jpeg_with_repeated_scans(2000), limits);
+    ADD_FAILURE() << "decoded 2000 scans";
+  } catch (const ServiceError& e) {
+    EXPECT_EQ(e.type(), ServiceErrorType::kBadRequest);
+    EXPECT_NE(std::string(e.what()).find("more than 64 progressive scans"), std::string::npos) << e.what();
+  }
+  // An ordinary progressive JPEG (about ten scans) decodes.
+  EXPECT_EQ(decode_query_image(jpeg_with_repeated_scans(0), limits).cols, 64);
+}
+
+TEST(RequestLimits, BodyFramingIsCheckedFromTheHead) {
+  RequestLimits limits;
+  limits.max_request_bytes = 1000;
+  auto refusal = [&](const BodyFraming& framing) {
+    try {
+      check_body_framing(framing, limits);
+    } catch (const ServiceError& e) {
+      return http_status(e.type());
+    }
+    return 0;
+  };
+  EXPECT_EQ(refusal({"1000", std::nullopt, std::nullopt}), 0);
+  EXPECT_EQ(refusal({std::nullopt, "chunked", std::nullopt}), 0);
+  EXPECT_EQ(refusal({"1000", std::nullopt, "identity"}), 0);
+  EXPECT_EQ(refusal({"1001", std::nullopt, std::nullopt}), 413);
+  EXPECT_EQ(refusal({"-5", std::nullopt, std::nullopt}), 400);
+  EXPECT_EQ(refusal({"+5", std::nullopt, std::nullopt}), 400);
+  EXPECT_EQ(refusal({"5 5", std::nullopt, std::nullopt}), 400);
+  EXPECT_EQ(refusal({"99999999999999999999999", std::nullopt, std::nullopt}), 400);
+  EXPECT_EQ(refusal({std::nullopt, std::nullopt, std::nullopt}), 411);
+  EXPECT_EQ(refusal({"10", "chunked", std::nullopt}), 400);
+  EXPECT_EQ(refusal({std::nullopt, "gzip, chunked", std::nullopt}), 400);
+  EXPECT_EQ(refusal({"10", std::nullopt, "gzip"}), 415);
+  EXPECT_EQ(refusal({"10", std::nullopt, "br"}), 415);
 }
 
 TEST(RequestLimits, CheckNamesTheOption) {

@@ -20,11 +20,16 @@ void LoadTestOptions::check() const {
 nlohmann::json LoadReport::to_json() const {
   nlohmann::json status_counts = nlohmann::json::object();
   for (const auto& [status, count] : statuses) status_counts[std::to_string(status)] = count;
+  nlohmann::json by_kind = nlohmann::json::object();
+  for (const auto& [kind, counts] : statuses_by_kind) {
+    for (const auto& [status, count] : counts) by_kind[kind][std::to_string(status)] = count;
+  }
   return {{"concurrency", concurrency},
           {"seconds", seconds},
           {"requests", requests},
           {"errors", errors},
           {"statuses", status_counts},
+          {"statuses_by_kind", by_kind},
           {"requests_per_second", requests_per_second},
           {"latency_ms", {{"p50", p50_ms}, {"p90", p90_ms}, {"p99", p99_ms}, {"mean", mean_ms}, {"max", max_ms}}}};
 }
@@ -55,7 +60,7 @@ LoadReport run_load_test(const LoadTestOptions& options,
         try {
           samples[t].push_back(senders[t]());
         } catch (const std::exception&) {
-          samples[t].push_back({0, 0});
+          samples[t].push_back({});
         }
       }
     });
@@ -69,11 +74,11 @@ LoadReport run_load_test(const LoadTestOptions& options,
   for (const std::vector<LoadSample>& thread_samples : samples) {
     for (const LoadSample& sample : thread_samples) {
       ++report.statuses[sample.status];
-      if (sample.status == 200) {
-        latencies_ms.push_back(sample.seconds * 1000.0);
-      } else {
-        ++report.errors;
-      }
+      ++report.statuses_by_kind[sample.kind][sample.status];
+      const bool expected =
+          sample.status == sample.expected_status || (options.overload_expected && sample.status == 503);
+      if (!expected) ++report.errors;
+      if (sample.kind == "valid" && sample.status == 200) latencies_ms.push_back(sample.seconds * 1000.0);
     }
   }
   report.requests = static_cast<long>(latencies_ms.size());

@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <map>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -11,23 +12,29 @@ namespace obscura {
 struct LoadTestOptions {
   int concurrency = 1;   // clients sending back to back
   double duration_s = 10;
+  // A flood beyond the server's queue: 503 is an expected answer to any request.
+  bool overload_expected = false;
   void check() const;
 };
 
-// The outcome of one request: its HTTP status (0 when no answer came) and latency.
+// The outcome of one request: its HTTP status (0 when no answer came) and latency, and
+// what kind of request it was and the status it should have had.
 struct LoadSample {
   int status = 0;
   double seconds = 0;
+  std::string kind = "valid";
+  int expected_status = 200;
 };
 
 struct LoadReport {
   int concurrency = 0;
   double seconds = 0;   // wall time of the run
-  long requests = 0;    // answered 200
-  long errors = 0;      // any other status, or no answer
+  long requests = 0;    // valid requests answered 200
+  long errors = 0;      // requests answered other than expected, or not at all
   std::map<int, long> statuses;  // every status seen (0: no answer)
-  double requests_per_second = 0;  // of the 200s
-  double p50_ms = 0, p90_ms = 0, p99_ms = 0, mean_ms = 0, max_ms = 0;  // of the 200s
+  std::map<std::string, std::map<int, long>> statuses_by_kind;
+  double requests_per_second = 0;  // of the valid 200s
+  double p50_ms = 0, p90_ms = 0, p99_ms = 0, mean_ms = 0, max_ms = 0;  // of the valid 200s
 
   nlohmann::json to_json() const;
 };

@@ -84,6 +84,12 @@ QueryImageStatistics query_image_statistics(const cv::Mat& image) {
   return stats;
 }
 
+void check_query_encoding_in_scheme(std::string_view encoded, QueryForm form, std::string_view scheme_name) {
+  if (form != QueryForm::kUnconstrained && has_jpeg_signature(encoded)) {
+    refuse(scheme_name, form, "it is a JPEG, and JPEG is lossy: the map's queries are sent lossless (PNG or PBM+zstd)");
+  }
+}
+
 void check_query_in_scheme(const cv::Mat& image, QueryForm form, std::string_view scheme_name) {
   if (form == QueryForm::kUnconstrained) return;
   if (form == QueryForm::kTwoValued) {

@@ -21,6 +21,11 @@ enum class QueryForm { kTwoValued, kPiecewiseConstant, kUnconstrained };
 QueryForm query_form(const ObfuscationScheme& resolved_scheme);
 std::string_view query_form_name(QueryForm form);  // "two-valued" | "piecewise-constant" | "unconstrained"
 
+// The same from the encoded bytes alone, before anything is decoded: a JPEG cannot hold
+// a two-valued or piecewise-constant image exactly, so decoding one (which a hostile
+// file can make costly) would be wasted work.
+void check_query_encoding_in_scheme(std::string_view encoded, QueryForm form, std::string_view scheme_name);
+
 // Throws ServiceError(kNotInScheme) with the reason when `image` (as decoded) cannot be
 // an output of a scheme of `form`, e.g. a photograph sent to a borders map. The server
 // calls this before extracting anything, so a refused image is never processed further.

@@ -45,6 +45,21 @@ TEST(PrivacyGuard, QueryFormFollowsTheScheme) {
   EXPECT_EQ(query_form(scheme("pixelize")), QueryForm::kUnconstrained);
 }
 
+// Issue 18, defect 4: the scheme was checked only after decoding, so a costly JPEG was
+// decoded even for a map that can never accept one.
+TEST(PrivacyGuard, JpegIsRefusedForLosslessSchemesFromItsBytes) {
+  cv::Mat image(32, 32, CV_8UC1, cv::Scalar(255));
+  const std::string jpeg = encode_image(image, ImageFormat::jpg);
+  const std::string png = encode_image(image, ImageFormat::bilevel_png);
+  for (const char* lossless : {"canny", "segment(render=masks)"}) {
+    const ObfuscationScheme s = scheme(lossless);
+    EXPECT_THROW(check_query_encoding_in_scheme(jpeg, query_form(s), s.to_string()), ServiceError) << lossless;
+    EXPECT_NO_THROW(check_query_encoding_in_scheme(png, query_form(s), s.to_string())) << lossless;
+  }
+  const ObfuscationScheme blur = scheme("blur");
+  EXPECT_NO_THROW(check_query_encoding_in_scheme(jpeg, query_form(blur), blur.to_string()));
+}
+
 TEST(PrivacyGuard, PhotoSentToABordersMapIsRefusedWithAReason) {
   OBSCURA_REQUIRE_DATA();
   const cv::Mat image = photo();

@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cmath>
+#include <climits>
 #include <cstring>
 
 #include "obscura/service/service_error.h"
@@ -15,6 +16,19 @@ static_assert(std::endian::native == std::endian::little, "descriptors are sent 
   throw ServiceError(ServiceErrorType::kBadRequest, message);
 }
 
+// A JSON integer in [min, max], never narrowed silently.
+int integer_in_range(const nlohmann::json& value, const std::string& field, int64_t min, int64_t max) {
+  const auto expected = [&] { return fmt::format("{}: expected an integer in {}..{}", field, min, max); };
+  if (!value.is_number_integer()) bad_request(fmt::format("{}, got {}", expected(), value.dump().substr(0, 64)));
+  if (value.is_number_unsigned() ? value.get<uint64_t>() > static_cast<uint64_t>(max)
+                                 : value.get<int64_t>() < min || value.get<int64_t>() > max) {
+    bad_request(fmt::format("{}, got {}", expected(), value.dump()));
+  }
+  return static_cast<int>(value.get<int64_t>());
+}
+
+constexpr int64_t kMaxImageSide = 1 << 20;
+
 Camera parse_camera(const nlohmann::json& json) {
   try {
     if (json.is_string()) return Camera::parse(json.get<std::string>());
@@ -22,17 +36,17 @@ Camera parse_camera(const nlohmann::json& json) {
     for (const char* key : {"model", "width", "height", "params"}) {
       if (!json.contains(key)) bad_request(fmt::format("query.camera: missing \"{}\"", key));
     }
-    if (!json["model"].is_string() || !json["width"].is_number_integer() || !json["height"].is_number_integer() ||
-        !json["params"].is_array()) {
+    if (!json["model"].is_string() || !json["params"].is_array()) {
       bad_request("query.camera: expected model (string), width and height (integers) and params (numbers)");
     }
+    const int width = integer_in_range(json["width"], "query.camera.width", 1, kMaxImageSide);
+    const int height = integer_in_range(json["height"], "query.camera.height", 1, kMaxImageSide);
     std::vector<double> params;
     for (const nlohmann::json& value : json["params"]) {
       if (!value.is_number()) bad_request("query.camera.params: expected numbers");
       params.push_back(value.get<double>());
     }
-    Camera camera(camera_model_from_name(json["model"].get<std::string>()), json["width"].get<int>(),
-                  json["height"].get<int>(), std::move(params));
+    Camera camera(camera_model_from_name(json["model"].get<std::string>()), width, height, std::move(params));
     camera.validate();
     return camera;
   } catch (const ServiceError&) {
@@ -54,9 +68,10 @@ LocalizeOptions parse_options(const nlohmann::json& json, const LocalizeOptions&
       } catch (const Error& e) {
         bad_request(fmt::format("query.options.solver: {}", e.what()));
       }
-    } else if (key == "top_k" || key == "min_inliers") {
-      if (!value.is_number_integer()) bad_request(fmt::format("query.options.{}: expected an integer", key));
-      (key == "top_k" ? options.top_k : options.min_inliers) = value.get<int>();
+    } else if (key == "top_k") {
+      options.top_k = integer_in_range(value, "query.options.top_k", 0, INT32_MAX);
+    } else if (key == "min_inliers") {
+      options.min_inliers = integer_in_range(value, "query.options.min_inliers", 0, INT32_MAX);
     } else if (key == "ransac_seed") {
       if (!value.is_number_unsigned()) bad_request("query.options.ransac_seed: expected a non-negative integer");
       options.seed = value.get<uint64_t>();
@@ -106,6 +121,9 @@ LocalizeRequest parse_localize_request(const RequestParts& parts, const Localize
     json = nlohmann::json::parse(query->second.content);
   } catch (const nlohmann::json::parse_error& e) {
     bad_request(fmt::format("query: malformed JSON at byte {}", e.byte));
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. a number beyond double's range (1e400)
+    bad_request(fmt::format("query: unusable JSON ({})", e.what()));
   }
   if (!json.is_object()) bad_request("query: expected a JSON object");
   for (const auto& [key, value] : json.items()) {
@@ -138,6 +156,25 @@ nlohmann::json query_json(const std::string& name, const Camera& camera, const Q
             {"height", camera.height},
             {"params", camera.params}}},
           {"options", options.to_json()}};
+}
+
+std::string multipart_boundary(const std::vector<MultipartPart>& parts) {
+  for (uint64_t attempt = 0;; ++attempt) {
+    const std::string boundary = fmt::format("obscura-boundary-{:016x}", attempt * 0x9E3779B97F4A7C15ull);
+    bool unused = true;
+    for (const MultipartPart& part : parts) unused = unused && part.content.find(boundary) == std::string::npos;
+    if (unused) return boundary;
+  }
+}
+
+std::string multipart_body(const std::vector<MultipartPart>& parts, const std::string& boundary) {
+  std::string body;
+  for (const MultipartPart& part : parts) {
+    body += "--" + boundary + "\r\nContent-Disposition: form-data; name=\"" + part.name + "\"";
+    if (!part.filename.empty()) body += "; filename=\"" + part.filename + "\"";
+    body += "\r\nContent-Type: " + part.content_type + "\r\n\r\n" + part.content + "\r\n";
+  }
+  return body + "--" + boundary + "--\r\n";
 }
 
 std::string encode_global_descriptor(const Eigen::VectorXf& descriptor) {

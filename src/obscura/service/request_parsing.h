@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -51,6 +52,12 @@ LocalizeRequest parse_localize_request(const RequestParts& parts, const Localize
                                        const RequestLimits& limits);
 
 // The client's side of the format above.
+struct MultipartPart {
+  std::string name, content, filename, content_type;
+};
+// A boundary that occurs in no part.
+std::string multipart_boundary(const std::vector<MultipartPart>& parts);
+std::string multipart_body(const std::vector<MultipartPart>& parts, const std::string& boundary);
 nlohmann::json query_json(const std::string& name, const Camera& camera, const QueryOptions& options);
 std::string encode_global_descriptor(const Eigen::VectorXf& descriptor);
 // Throws ServiceError(kBadRequest) when the size is not a multiple of 4 or a value is not finite.

@@ -56,6 +56,27 @@ TEST(RequestParsing, CameraAsColmapText) {
   EXPECT_EQ(parsed.name, "query");
 }
 
+// Issue 18, defect 7: numbers beyond their type were a 500 (1e400), wrapped (width
+// 2^32 + 1536 read as 1536 and localized) or misreported (top_k 2^40 as "got 0").
+TEST(RequestParsing, IntegersOutOfRangeAreRefusedWithTheValueSent) {
+  const std::string params = R"("params": [690, 384, 256])";
+  auto camera_with_width = [&](const std::string& width) {
+    return parts(R"({"camera": {"model": "SIMPLE_PINHOLE", "width": )" + width + R"(, "height": 512, )" + params + "}}");
+  };
+  EXPECT_NE(refusal(camera_with_width("1e400")).find("query"), std::string::npos);
+  const std::string wrapped = refusal(camera_with_width("4294968832"));
+  EXPECT_NE(wrapped.find("query.camera.width"), std::string::npos) << wrapped;
+  EXPECT_NE(wrapped.find("4294968832"), std::string::npos) << wrapped;
+  EXPECT_NE(refusal(camera_with_width("-768")).find("query.camera.width"), std::string::npos);
+  EXPECT_NE(refusal(camera_with_width("768.5")).find("query.camera.width"), std::string::npos);
+  const std::string camera = query_json("q", kCamera, {})["camera"].dump();
+  const std::string huge_top_k = refusal(parts(R"({"camera": )" + camera + R"(, "options": {"top_k": 1099511627776}})"));
+  EXPECT_NE(huge_top_k.find("1099511627776"), std::string::npos) << huge_top_k;
+  const std::string huge_inliers =
+      refusal(parts(R"({"camera": )" + camera + R"(, "options": {"min_inliers": 18446744073709551615}})"));
+  EXPECT_NE(huge_inliers.find("query.options.min_inliers"), std::string::npos) << huge_inliers;
+}
+
 TEST(RequestParsing, MalformedRequestsNameTheField) {
   EXPECT_NE(refusal(parts("{\"camera\": ")).find("malformed JSON"), std::string::npos);
   EXPECT_NE(refusal(parts("[1, 2]")).find("expected a JSON object"), std::string::npos);

@@ -9,49 +9,15 @@
 #include "obscura/localization/map_config.h"
 #include "obscura/localization/map_database.h"
 #include "obscura/service/api_key.h"
+#include "obscura/service/http_server.h"
 #include "obscura/service/metrics.h"
 #include "obscura/service/privacy_guard.h"
 #include "obscura/service/request_parsing.h"
 #include "obscura/service/service_error.h"
-#include "obscura/service/work_queue.h"
 
 namespace obscura {
 namespace fs = std::filesystem;
 namespace {
-
-// Set while the overflow thread runs a connection no worker could take: every request
-// on it is answered 503 without further work.
-thread_local bool t_shedding = false;
-
-// cpp-httplib's task queue, bounded: connections beyond the workers and the queue go to
-// one overflow thread that only answers 503. httplib hands over a closure that owns the
-// socket, so a refused connection must still be run (to answer and close it).
-class BoundedTaskQueue : public httplib::TaskQueue {
- public:
-  BoundedTaskQueue(int workers, size_t capacity) : work_(workers, capacity), overflow_(1, kOverflowCapacity) {}
-
-  void enqueue(std::function<void()> fn) override {
-    if (work_.try_push(fn)) return;
-    std::function<void()> shed = [fn = std::move(fn)] {
-      t_shedding = true;
-      fn();
-      t_shedding = false;
-    };
-    // Even the overflow thread is behind: answer from the accepting thread, which also
-    // slows accepting down.
-    if (!overflow_.try_push(shed)) shed();
-  }
-
-  void shutdown() override {
-    work_.shutdown();
-    overflow_.shutdown();
-  }
-
- private:
-  static constexpr size_t kOverflowCapacity = 256;
-  BoundedWorkQueue work_;
-  BoundedWorkQueue overflow_;
-};
 
 std::string endpoint_label(const std::string& path) {
   for (const char* known : {"/v1/localize", "/v1/map", "/v1/map/vocabulary", "/healthz", "/metrics"}) {
@@ -73,6 +39,32 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
+bool carries_body(const std::string& method) {
+  return method == "POST" || method == "PUT" || method == "PATCH" || method == "DELETE" || method == "PRI";
+}
+
+std::optional<std::string> single_header(const httplib::Request& req, const char* name) {
+  const size_t count = req.get_header_value_count(name);
+  if (count == 0) return std::nullopt;
+  if (count > 1) throw ServiceError(ServiceErrorType::kBadRequest, fmt::format("header {} given {} times", name, count));
+  return req.get_header_value(name);
+}
+
+ConnectionBudget connection_budget(const RequestLimits& limits) {
+  ConnectionBudget budget;
+  budget.read_deadline = std::chrono::seconds(limits.read_timeout_s);
+  budget.write_deadline = std::chrono::seconds(limits.write_timeout_s);
+  // The parts are counted against max_request_bytes as they arrive; this bounds what
+  // the chunked and multipart framing around them may add.
+  budget.max_body_bytes = 2 * limits.max_request_bytes + (64 << 10);
+  return budget;
+}
+
+std::shared_ptr<SSL_CTX> tls_context(const ServerOptions& options) {
+  if (options.tls_certificate.empty()) return nullptr;
+  return make_tls_server_context(options.tls_certificate, options.tls_private_key);
+}
+
 }  // namespace
 
 void ServerOptions::check() const {
@@ -80,6 +72,7 @@ void ServerOptions::check() const {
   if (port < 0 || port > 65535) fail("--port {}: expected 0..65535 (0: any free port)", port);
   if (threads < 1 || threads > 1024) fail("--threads {}: expected 1..1024", threads);
   if (queue_capacity < 0) fail("--queue {}: expected 0 or more", queue_capacity);
+  if (tls_certificate.empty() != tls_private_key.empty()) fail("--tls-cert and --tls-key go together");
   limits.check();
   localize.check();
 }
@@ -93,12 +86,16 @@ struct LocalizationServer::Impl {
   std::optional<std::string> vocabulary;
   nlohmann::json map_json;
   ServiceMetrics metrics;
-  httplib::Server http;
+  GuardedHttpServer http;
   std::atomic<bool> stopping{false};
   bool bound = false;
 
   Impl(const fs::path& map, const LocalizerSetup& setup, const ServerOptions& server_options)
-      : options(server_options), map_path(map), localizer(map, setup) {}
+      : options(server_options),
+        map_path(map),
+        localizer(map, setup),
+        http(options.threads, static_cast<size_t>(options.queue_capacity), connection_budget(options.limits),
+             tls_context(options)) {}
 
   // Error messages come from the library, which names files; a client learns none.
   std::string scrubbed(std::string message) const {
@@ -124,11 +121,6 @@ struct LocalizationServer::Impl {
   void guarded(const httplib::Request& req, httplib::Response& res, bool needs_key,
                const std::function<void(const httplib::Request&, httplib::Response&)>& handler) {
     try {
-      if (t_shedding) {
-        throw ServiceError(ServiceErrorType::kOverloaded,
-                           fmt::format("all {} workers are busy and {} requests wait; retry later", options.threads,
-                                       options.queue_capacity));
-      }
       if (needs_key && !options.api_key.empty()) {
         const std::optional<std::string> key =
             presented_api_key(req.get_header_value("Authorization"), req.get_header_value("X-API-Key"));
@@ -151,19 +143,78 @@ struct LocalizationServer::Impl {
     }
   }
 
-  void localize(const httplib::Request& req, httplib::Response& res) {
+  // Requests with a body are checked from their head, before any of the body is read:
+  // only POST /v1/localize takes one, unencoded, with a valid length.
+  httplib::Server::HandlerResponse check_head(const httplib::Request& req, httplib::Response& res) {
+    if (!carries_body(req.method)) return httplib::Server::HandlerResponse::Unhandled;
+    try {
+      if (req.method != "POST" || req.path != "/v1/localize") {
+        throw ServiceError(ServiceErrorType::kNotFound, fmt::format("no endpoint {} {}", req.method, req.path));
+      }
+      BodyFraming framing;
+      framing.content_length = single_header(req, "Content-Length");
+      framing.transfer_encoding = single_header(req, "Transfer-Encoding");
+      framing.content_encoding = single_header(req, "Content-Encoding");
+      check_body_framing(framing, options.limits);
+    } catch (const ServiceError& e) {
+      send_error(res, e.type(), e.what());
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  }
+
+  // Why the connection stopped delivering the request, as the error to answer.
+  ServiceError incomplete_request(const std::string& what) const {
+    const ConnectionStream* connection = GuardedHttpServer::current_connection();
+    if (connection && connection->refusal() == ReadRefusal::kDeadline) {
+      return ServiceError(ServiceErrorType::kRequestTimeout,
+                          fmt::format("the request did not arrive within --read-timeout {} s", options.limits.read_timeout_s));
+    }
+    return ServiceError(ServiceErrorType::kBadRequest, what);
+  }
+
+  // The multipart body, its parts counted against max_request_bytes as they arrive
+  // (chunked bodies included).
+  RequestParts read_parts(const httplib::ContentReader& reader) const {
+    RequestParts parts;
+    RequestPart* current = nullptr;
+    size_t received = 0;
+    bool over_limit = false;
+    std::string duplicate;
+    const bool complete = reader(
+        [&](const httplib::MultipartFormData& file) {
+          const auto [part, inserted] = parts.emplace(file.name, RequestPart{"", file.content_type, file.filename});
+          if (!inserted) duplicate = file.name;
+          current = &part->second;
+          return inserted;
+        },
+        [&](const char* data, size_t size) {
+          received += size;
+          if (received > options.limits.max_request_bytes) over_limit = true;
+          if (over_limit || !current) return false;
+          current->content.append(data, size);
+          return true;
+        });
+    if (!duplicate.empty()) {
+      throw ServiceError(ServiceErrorType::kBadRequest, fmt::format("form field \"{}\" given twice", duplicate));
+    }
+    if (over_limit) {
+      throw ServiceError(ServiceErrorType::kPayloadTooLarge,
+                         fmt::format("request body over the limit of {} bytes", options.limits.max_request_bytes));
+    }
+    if (!complete) throw incomplete_request("truncated or malformed multipart body");
+    return parts;
+  }
+
+  void localize(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
     const auto start = std::chrono::steady_clock::now();
     if (!req.is_multipart_form_data()) {
       throw ServiceError(ServiceErrorType::kUnsupportedMediaType,
                          "expected Content-Type multipart/form-data with fields image, query (, global_descriptor)");
     }
-    RequestParts parts;
-    for (const auto& [field, file] : req.files) {
-      if (!parts.emplace(field, RequestPart{file.content, file.content_type, file.filename}).second) {
-        throw ServiceError(ServiceErrorType::kBadRequest, fmt::format("form field \"{}\" given twice", field));
-      }
-    }
+    const RequestParts parts = read_parts(reader);
     const LocalizeRequest request = parse_localize_request(parts, options.localize, options.limits);
+    check_query_encoding_in_scheme(request.image, form, scheme_name);
     const cv::Mat image = decode_query_image(request.image, options.limits);
     const double decode_ms = elapsed_ms(start);
     check_query_in_scheme(image, form, scheme_name);
@@ -193,25 +244,23 @@ struct LocalizationServer::Impl {
   }
 
   void install_routes() {
-    http.new_task_queue = [this] {
-      return new BoundedTaskQueue(options.threads, static_cast<size_t>(options.queue_capacity));
-    };
-    http.set_payload_max_length(options.limits.max_request_bytes);
-    http.set_read_timeout(options.limits.read_timeout_s);
-    http.set_write_timeout(options.limits.write_timeout_s);
-    // One request per connection: an idle client never holds a worker, and the queue
-    // bound counts requests.
-    http.set_keep_alive_max_count(1);
-    http.set_keep_alive_timeout(options.limits.read_timeout_s);
+    http.set_overload_answer(
+        error_json(ServiceErrorType::kOverloaded, fmt::format("all {} workers are busy and {} requests wait; retry later",
+                                                              options.threads, options.queue_capacity))
+            .dump());
+    http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      return check_head(req, res);
+    });
 
     auto route = [this](bool needs_key, auto handler) {
       return [this, needs_key, handler](const httplib::Request& req, httplib::Response& res) {
         guarded(req, res, needs_key, handler);
       };
     };
-    http.Post("/v1/localize", route(true, [this](const httplib::Request& req, httplib::Response& res) {
-                localize(req, res);
-              }));
+    http.Post("/v1/localize",
+              [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+                guarded(req, res, true, [&](const httplib::Request& r, httplib::Response& s) { localize(r, s, reader); });
+              });
     http.Get("/v1/map", route(true, [this](const httplib::Request&, httplib::Response& res) {
                res.set_content(map_json.dump(2), "application/json");
              }));
@@ -229,13 +278,23 @@ struct LocalizationServer::Impl {
     // an unknown path) get the same JSON body as ours.
     http.set_error_handler([this](const httplib::Request& req, httplib::Response& res) {
       if (!res.body.empty()) return;
-      const ServiceErrorType type = error_type_for_status(res.status);
+      const ConnectionStream* connection = GuardedHttpServer::current_connection();
+      const ReadRefusal refusal = connection ? connection->refusal() : ReadRefusal::kNone;
+      ServiceErrorType type = error_type_for_status(res.status);
       std::string message = fmt::format("HTTP {}", res.status);
-      if (res.status == 400) message = "malformed request (e.g. a truncated or malformed multipart body)";
+      if (res.status == 400) message = "malformed request line or headers";
+      if (refusal == ReadRefusal::kDeadline) {
+        type = ServiceErrorType::kRequestTimeout;
+        message = fmt::format("the request did not arrive within --read-timeout {} s", options.limits.read_timeout_s);
+      } else if (refusal == ReadRefusal::kHeaderLineTooLong || refusal == ReadRefusal::kHeadTooLarge) {
+        type = ServiceErrorType::kHeadersTooLarge;
+        message = "a header line is over 8192 bytes or the request head over 64 KiB";
+      }
       if (res.status == 404 || res.status == 405) message = fmt::format("no endpoint {} {}", req.method, req.path);
       if (res.status == 413) {
         message = fmt::format("request body over the limit of {} bytes", options.limits.max_request_bytes);
       }
+      if (res.status == 414) message = "the request line (URL) is over 8192 bytes";
       send_error(res, type, message);
     });
     http.set_exception_handler([this](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
@@ -266,7 +325,9 @@ struct LocalizationServer::Impl {
         {"limits",
          {{"max_request_bytes", options.limits.max_request_bytes},
           {"max_pixels", options.limits.max_pixels},
-          {"max_top_k", options.limits.max_top_k}}},
+          {"max_top_k", options.limits.max_top_k},
+          {"max_jpeg_scans", options.limits.max_jpeg_scans},
+          {"read_timeout_s", options.limits.read_timeout_s}}},
         {"conventions",
          {{"pose", "world-to-camera (COLMAP / hloc): x_cam = R(qvec) x_world + tvec, qvec = [w, x, y, z]"},
           {"camera", "COLMAP model name, width, height and parameters of the query image as sent"},
@@ -291,13 +352,7 @@ LocalizationServer::~LocalizationServer() { stop(); }
 
 int LocalizationServer::bind() {
   Impl& impl = *impl_;
-  int port = impl.options.port;
-  if (port == 0) {
-    port = impl.http.bind_to_any_port(impl.options.bind_address);
-    if (port < 0) fail("cannot listen on {} (any port)", impl.options.bind_address);
-  } else if (!impl.http.bind_to_port(impl.options.bind_address, port)) {
-    fail("cannot listen on {}:{} (in use, or not an address of this machine)", impl.options.bind_address, port);
-  }
+  const int port = impl.http.bind(impl.options.bind_address, impl.options.port);
   impl.bound = true;
   return port;
 }

@@ -18,6 +18,8 @@ struct ServerOptions {
   int queue_capacity = 16;
   RequestLimits limits;
   std::string api_key;       // required on /v1/* when not empty
+  // PEM files: serve https (both or neither).
+  std::filesystem::path tls_certificate, tls_private_key;
   LocalizeOptions localize;  // what a request does not set itself
 
   void check() const;
