@@ -1,10 +1,9 @@
 #include "obscura/service/malformed_requests.h"
 
 #include <netdb.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
-
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -50,14 +49,6 @@ std::string chunked(const std::string& body) {
 
 }  // namespace
 
-RawRequest valid_raw_request(const EncodedQuery& query, const std::string& name, const Camera& camera,
-                             const std::string& api_key) {
-  const std::vector<MultipartPart> parts = query_parts(query.image, query_json(name, camera, {}).dump(), query);
-  const std::string boundary = multipart_boundary(parts);
-  const std::string body = multipart_body(parts, boundary);
-  return {"valid", with_length(head(api_key, boundary), body, body.size()), 200, {}};
-}
-
 std::vector<RawRequest> malformed_requests(const EncodedQuery& query, const std::string& name, const Camera& camera,
                                            const std::string& photo, const MapInfo& map, const std::string& api_key) {
   const std::string query_text = query_json(name, camera, {}).dump();
@@ -66,26 +57,23 @@ std::vector<RawRequest> malformed_requests(const EncodedQuery& query, const std:
   const std::string body = multipart_body(parts, boundary);
   const std::string head_text = head(api_key, boundary);
   std::vector<RawRequest> requests;
-  requests.push_back({"truncated", with_length(head_text, body.substr(0, body.size() / 2), body.size() / 2), 400, {}});
+  requests.push_back({"truncated", with_length(head_text, body.substr(0, body.size() / 2), body.size() / 2), 400});
   if (map.query_form != "unconstrained") {
     const std::string photo_body = multipart_body(query_parts(photo, query_text, query), boundary);
-    requests.push_back({"wrong-scheme", with_length(head_text, photo_body, photo_body.size()), 422, {}});
+    requests.push_back({"wrong-scheme", with_length(head_text, photo_body, photo_body.size()), 422});
   }
   if (map.max_request_bytes > 0) {
     requests.push_back(
-        {"oversized", with_length(head_text, body.substr(0, 1024), map.max_request_bytes + 1), 413, {}});
+        {"oversized", with_length(head_text, body.substr(0, 1024), map.max_request_bytes + 1), 413});
   }
-  if (map.read_timeout_s > 0) {
-    requests.push_back({"slow-sender", with_length(head_text, body, body.size()), 408,
-                        std::chrono::milliseconds(map.read_timeout_s * 1000 + 500)});
-  }
+  requests.push_back({"slow-sender", with_length(head_text, body, body.size()), 408, true});
   requests.push_back(
       {"compressed", head_text + fmt::format("Content-Encoding: gzip\r\nContent-Length: {}\r\n\r\n", body.size()) + body,
-       415, {}});
-  requests.push_back({"no-length", head_text + "\r\n" + body, 411, {}});
+       415});
+  requests.push_back({"no-length", head_text + "\r\n" + body, 411});
   const std::string bad_json = multipart_body(query_parts(query.image, "{\"camera\": [1,", query), boundary);
-  requests.push_back({"bad-json", with_length(head_text, bad_json, bad_json.size()), 400, {}});
-  requests.push_back({"chunked", head_text + "Transfer-Encoding: chunked\r\n\r\n" + chunked(body), 200, {}});
+  requests.push_back({"bad-json", with_length(head_text, bad_json, bad_json.size()), 400});
+  requests.push_back({"chunked", head_text + "Transfer-Encoding: chunked\r\n\r\n" + chunked(body), 200});
   return requests;
 }
 
@@ -115,10 +103,14 @@ LoadSample send_raw_request(const std::string& url, const RawRequest& request, i
       }
     };
     const std::string_view bytes = request.bytes;
-    if (request.pause.count() > 0) {
+    if (request.trickle) {
       send_all(bytes.substr(0, bytes.size() / 2));
-      std::this_thread::sleep_for(request.pause);
-      send_all(bytes.substr(bytes.size() / 2));
+      const auto give_up = start + std::chrono::seconds(timeout_s);
+      for (size_t at = bytes.size() / 2; at + 1 < bytes.size() && std::chrono::steady_clock::now() < give_up; ++at) {
+        pollfd entry{s, POLLIN, 0};
+        if (::poll(&entry, 1, 200) != 0) break;  // answered (or closed)
+        send_all(bytes.substr(at, 1));
+      }
     } else {
       send_all(bytes);
     }

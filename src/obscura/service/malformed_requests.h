@@ -10,12 +10,13 @@
 namespace obscura {
 
 // One hand-made POST /v1/localize and the status a correct server answers it with.
-// Sent over a raw socket: half of `bytes`, then `pause`, then the rest.
+// Sent over a raw socket at once, or, with `trickle`, half of it and then a byte every
+// 200 ms (never the whole) until an answer comes.
 struct RawRequest {
   std::string kind;
   std::string bytes;
   int expected_status = 200;
-  std::chrono::milliseconds pause{0};
+  bool trickle = false;
 };
 
 // What a hostile or broken client sends, built around one valid query (`query` encoded
@@ -24,13 +25,11 @@ struct RawRequest {
 //   wrong-scheme  the original photo instead of the obfuscated image        422 (or 415
 //                 when the map is unconstrained and the photo is accepted:  not built)
 //   oversized     Content-Length over the server's max_request_bytes        413
-//   slow-sender   half the request, then a pause past its read timeout      408
+//   slow-sender   half the request, then a byte every 200 ms                 408
 //   compressed    Content-Encoding: gzip                                     415
 //   no-length     a body with neither Content-Length nor chunked             411
 //   bad-json      a query part that is not JSON                              400
 //   chunked       the valid query, chunked                                   200
-RawRequest valid_raw_request(const EncodedQuery& query, const std::string& name, const Camera& camera,
-                             const std::string& api_key);
 std::vector<RawRequest> malformed_requests(const EncodedQuery& query, const std::string& name, const Camera& camera,
                                            const std::string& photo, const MapInfo& map, const std::string& api_key);
 

@@ -25,6 +25,7 @@
 #include "obscura/testing/process.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"
+#include "obscura/testing/tls_certificates.h"
 #include "obscura/util/atomic_file.h"
 
 extern char** environ;
@@ -645,6 +646,37 @@ TEST_F(ServerTest, JpegToALosslessSchemeIsRefusedBeforeDecoding) {
   const std::string response = round_trip(port_, post_request(body, "multipart/form-data; boundary=b", body.size()));
   EXPECT_EQ(status_of(response), 422) << response.substr(0, 400);
   EXPECT_NE(response.find("it is a JPEG"), std::string::npos) << response.substr(0, 400);
+}
+
+
+// TLS: the server with --tls-cert / --tls-key, the client library and CLI over https,
+// verified against the test's own self-signed certificate.
+TEST_F(ServerTest, LocalizesOverHttpsAndRefusesAnUntrustedCertificate) {
+  const testing::TlsFiles files = testing::make_self_signed_certificate(testing::temp_dir("service_tls"), "127.0.0.1");
+  ServerOptions options = small_server_options();
+  options.limits.read_timeout_s = 10;
+  options.tls_certificate = files.certificate;
+  options.tls_private_key = files.key;
+  RunningServer server(map_, options);
+  const std::string url = "https://127.0.0.1:" + std::to_string(server.port());
+  ClientOptions trusted;
+  trusted.ca_file = files.certificate;
+  ServiceClient client(url, trusted);
+  const std::string name = "0005.jpg";
+  const ServiceReply reply = client.localize(encoded(name), name, scene().camera(name), {});
+  ASSERT_EQ(reply.status, 200) << reply.body.dump();
+  EXPECT_TRUE(reply.body["localized"].get<bool>()) << reply.body.dump();
+
+  const std::string command = testing::shell_quote(testing::cli_path()) + " --quiet --models-dir " +
+                              testing::shell_quote(testing::shared_models_dir()) + " client localize --server " + url +
+                              " --image " + testing::shell_quote(scene().image(name)) + " --camera " +
+                              testing::shell_quote(scene().camera(name).to_string());
+  const testing::CommandResult with_ca =
+      testing::run_command(command + " --ca-file " + testing::shell_quote(files.certificate) + " 2>&1");
+  EXPECT_EQ(with_ca.exit_code, 0) << with_ca.output;
+  const testing::CommandResult without_ca = testing::run_command(command + " 2>&1");
+  EXPECT_EQ(without_ca.exit_code, 1) << without_ca.output;
+  EXPECT_NE(without_ca.output.find("not trusted"), std::string::npos) << without_ca.output;
 }
 
 }  // namespace
