@@ -22,6 +22,7 @@ add_compile_options(-Wall -Wextra -Wno-deprecated-enum-enum-conversion -Wno-depr
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ObscuraDependencies)
+include(ObscuraPython)
 
 # The library: every non-test source under src/obscura, one folder per pipeline stage.
 file(GLOB_RECURSE OBSCURA_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/obscura/*.cc")
@@ -31,6 +32,10 @@ add_library(obscura STATIC ${OBSCURA_SOURCES})
 target_include_directories(obscura PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_compile_definitions(obscura PUBLIC OBSCURA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(obscura PUBLIC obscura_deps)
+if(OBSCURA_PYTHON)
+  # The Python extension is a shared object that links the static library.
+  set_target_properties(obscura PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 target_precompile_headers(obscura PRIVATE <Eigen/Core> <Eigen/Geometry> <opencv2/core.hpp>
                           <string> <vector> <map> <optional> <filesystem>)
 
@@ -75,4 +80,8 @@ if(OBSCURA_BUILD_BENCHMARKS)
     add_executable(obscura_bench ${OBSCURA_BENCH_SOURCES})
     target_link_libraries(obscura_bench PRIVATE obscura benchmark::benchmark benchmark::benchmark_main)
   endif()
+endif()
+
+if(OBSCURA_PYTHON)
+  add_subdirectory(python)
 endif()

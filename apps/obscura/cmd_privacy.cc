@@ -11,7 +11,6 @@
 #include <opencv2/core.hpp>
 
 #include "commands.h"
-#include "obscura/io/image_files.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/privacy_report.h"
 #include "obscura/util/error.h"
@@ -32,19 +31,6 @@ struct PrivacyArgs {
   int max_images = 0;
   int words = 12;
 };
-
-
-// The folder's images, recursively, sorted by their relative names.
-std::vector<PrivacyInput> collect_images(const fs::path& dir, int max_images) {
-  if (!fs::is_directory(dir)) fail("--images {} is not a folder", dir.string());
-  std::vector<PrivacyInput> inputs;
-  for (ImageFile& file : list_image_files(dir, ImageFileKind::kPhoto)) {
-    inputs.push_back({std::move(file.path), std::move(file.name)});
-  }
-  if (inputs.empty()) fail("--images {} holds no images (.jpg, .png, .tif, .bmp, .webp)", dir.string());
-  if (max_images > 0 && inputs.size() > static_cast<size_t>(max_images)) inputs.resize(max_images);
-  return inputs;
-}
 
 void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
   if (args.images.empty()) fail("--images DIR is required");
@@ -72,7 +58,7 @@ void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
       options.schemes.push_back(scheme);
     }
   }
-  const std::vector<PrivacyInput> inputs = collect_images(args.images, args.max_images);
+  const std::vector<PrivacyInput> inputs = list_privacy_inputs(args.images, args.max_images);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   options.jobs = static_cast<int>(std::min<size_t>(args.jobs > 0 ? args.jobs : cores, inputs.size()));
   // Parallelism comes from the images; OpenCV's own threads would only compete.

@@ -10,6 +10,7 @@
 
 #include "obscura/eval/report.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/io/image_files.h"
 #include "obscura/obfuscation/method.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/image_quality.h"
@@ -91,6 +92,18 @@ void PrivacyReportOptions::check() const {
   if (max_side < 0 || (max_side > 0 && max_side < 64)) fail("privacy report: max_side {} must be 0 or >= 64", max_side);
   if (jobs < 1) fail("privacy report: jobs {} must be >= 1", jobs);
   if (schemes.empty()) fail("privacy report: no schemes to measure");
+}
+
+std::vector<PrivacyInput> list_privacy_inputs(const fs::path& dir, int max_images) {
+  if (max_images < 0) fail("max_images must be >= 0, got {}", max_images);
+  if (!fs::is_directory(dir)) fail("images: {} is not a folder", dir.string());
+  std::vector<PrivacyInput> inputs;
+  for (ImageFile& file : list_image_files(dir, ImageFileKind::kPhoto)) {
+    inputs.push_back({std::move(file.path), std::move(file.name)});
+  }
+  if (inputs.empty()) fail("images: {} holds no images (.jpg, .png, .tif, .bmp, .webp)", dir.string());
+  if (max_images > 0 && inputs.size() > static_cast<size_t>(max_images)) inputs.resize(max_images);
+  return inputs;
 }
 
 std::vector<ObfuscationScheme> default_privacy_schemes(const fs::path& labels_dir) {

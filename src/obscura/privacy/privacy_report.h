@@ -44,6 +44,10 @@ struct PrivacyInput {
   std::string name;  // relative name: seeds and label maps are keyed by it
 };
 
+// The folder's photos, recursively, sorted by their relative names; only the first
+// `max_images` (0: all). Throws when `dir` is not a folder or holds no photos.
+std::vector<PrivacyInput> list_privacy_inputs(const std::filesystem::path& dir, int max_images = 0);
+
 // One scheme on one image.
 struct PrivacyMeasurement {
   TextLeakage text;

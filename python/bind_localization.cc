@@ -1,0 +1,163 @@
+// Maps and localization. Deliberately thin (a few keyword options): LocalizeOptions and
+// the map builder's configuration are being restructured.
+
+#include <filesystem>
+#include <memory>
+
+#include <pybind11/stl.h>
+
+#include "bindings.h"
+#include "conversions.h"
+#include "obscura/localization/localizer.h"
+#include "obscura/localization/map_builder.h"
+#include "obscura/util/resources.h"
+#include "progress_callback.h"
+
+namespace obscura::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+py::dict timings_dict(const StageTimings& t) {
+  return py::dict(py::arg("obfuscate_ms") = t.obfuscate_ms, py::arg("extract_ms") = t.extract_ms,
+                  py::arg("retrieve_ms") = t.retrieve_ms, py::arg("match_ms") = t.match_ms,
+                  py::arg("rerank_ms") = t.rerank_ms, py::arg("pose_ms") = t.pose_ms,
+                  py::arg("total_ms") = t.total_ms);
+}
+
+// Inlier correspondences as an (N, 4) array of [query x, query y, reference x, reference y].
+py::array_t<double> inlier_matches_array(const ReferenceOutcome& reference) {
+  py::array_t<double> array({static_cast<py::ssize_t>(reference.inlier_matches.size()), static_cast<py::ssize_t>(4)});
+  auto out = array.mutable_unchecked<2>();
+  for (size_t i = 0; i < reference.inlier_matches.size(); ++i) {
+    const auto& [query, ref] = reference.inlier_matches[i];
+    out(i, 0) = query.x();
+    out(i, 1) = query.y();
+    out(i, 2) = ref.x();
+    out(i, 3) = ref.y();
+  }
+  return array;
+}
+
+struct PyLocalizer {
+  std::unique_ptr<Localizer> localizer;
+};
+
+PyLocalizer open_localizer(const std::string& map_path, const std::optional<std::string>& models_dir_override) {
+  LocalizerSetup setup;
+  setup.models_dir = models_dir(models_dir_override.value_or(""));
+  py::gil_scoped_release release;
+  return PyLocalizer{std::make_unique<Localizer>(map_path, setup)};
+}
+
+}  // namespace
+
+void bind_localization(py::module_& m) {
+  py::class_<ReferenceOutcome>(m, "ReferenceOutcome", "One reference image used for a query.")
+      .def_readonly("name", &ReferenceOutcome::name)
+      .def_readonly("retrieval_score", &ReferenceOutcome::retrieval_score)
+      .def_readonly("matches", &ReferenceOutcome::matches, "Matches with the query.")
+      .def_readonly("inliers", &ReferenceOutcome::inliers, "Of those, inliers of the pose.")
+      .def_property_readonly("inlier_matches", &inlier_matches_array,
+                             "(N, 4) [query x, query y, reference x, reference y] inlier pixels (COLMAP convention).")
+      .def("__repr__", [](const ReferenceOutcome& r) {
+        return "ReferenceOutcome(" + r.name + ", matches=" + std::to_string(r.matches) +
+               ", inliers=" + std::to_string(r.inliers) + ")";
+      });
+
+  py::class_<LocalizationResult>(m, "LocalizationResult", "The outcome of Localizer.localize.")
+      .def_readonly("localized", &LocalizationResult::localized)
+      .def_readonly("reason", &LocalizationResult::reason, "Why not, when not localized.")
+      .def_readonly("cam_from_world", &LocalizationResult::cam_from_world, "The query's world-to-camera pose.")
+      .def_property_readonly("pose", [](const LocalizationResult& r) { return r.cam_from_world; },
+                             "Alias of cam_from_world.")
+      .def_readonly("num_inliers", &LocalizationResult::num_inliers)
+      .def_readonly("references", &LocalizationResult::references, "The references matched, best first.")
+      .def_readonly("retrieved", &LocalizationResult::retrieved, "Every reference retrieved, best first.")
+      .def_property_readonly("timings", [](const LocalizationResult& r) { return timings_dict(r.timings); },
+                             "Milliseconds per stage: obfuscate, extract, retrieve, match, rerank, pose, total.")
+      .def_property_readonly("obfuscated_query", [](const LocalizationResult& r) { return mat_to_array(r.obfuscated_query); },
+                             "The image the query was matched as (what a client sends).")
+      .def("__bool__", [](const LocalizationResult& r) { return r.localized; })
+      .def("__repr__", [](const LocalizationResult& r) {
+        return r.localized ? "LocalizationResult(localized=True, num_inliers=" + std::to_string(r.num_inliers) + ")"
+                           : "LocalizationResult(localized=False, reason='" + r.reason + "')";
+      });
+
+  py::class_<PyLocalizer>(m, "Localizer", "A loaded map ready to localize queries (localize releases the GIL).")
+      .def(py::init(&open_localizer), py::arg("map_path"), py::kw_only(), py::arg("models_dir") = py::none(),
+           "Localizer(map_path, models_dir=None): opens a map built by Map.build or `obscura map build`.")
+      .def(
+          "localize",
+          [](const PyLocalizer& self, const py::handle& image, const Camera& camera, const std::string& solver,
+             int top_k, uint64_t seed, const std::string& name, bool already_obfuscated, uint64_t obfuscation_seed,
+             const std::string& exclude_reference) {
+            py::array holder;
+            QueryInput query;
+            query.name = name;
+            query.image = image_from_array(image, "image", &holder);
+            query.already_obfuscated = already_obfuscated;
+            query.camera = camera;
+            query.seed = obfuscation_seed;
+            query.exclude_reference = exclude_reference;
+            LocalizeOptions options;
+            options.solver = parse_pose_solver(solver);
+            options.top_k = top_k;
+            options.seed = seed;
+            options.check();
+            py::gil_scoped_release release;
+            return self.localizer->localize(query, options);
+          },
+          py::arg("image"), py::arg("camera"), py::kw_only(), py::arg("solver") = "e5p1",
+          py::arg("top_k") = LocalizeOptions().top_k, py::arg("seed") = LocalizeOptions().seed,
+          py::arg("name") = "query", py::arg("already_obfuscated") = false, py::arg("obfuscation_seed") = 0,
+          py::arg("exclude_reference") = "",
+          "Localizes one query photo (uint8 BGR or grey) with intrinsics `camera`, as `obscura localize`:\n"
+          "obfuscated with the map's scheme, retrieved, matched, posed. solver \"e5p1\" or \"lt\"; top_k\n"
+          "references; seed of RANSAC; name (the CLI uses the file name) and obfuscation_seed seed random\n"
+          "colours. Every other setting is the CLI's default. Returns a LocalizationResult.")
+      .def_property_readonly("num_references", [](const PyLocalizer& self) { return self.localizer->num_references(); })
+      .def_property_readonly("map_scheme", [](const PyLocalizer& self) { return self.localizer->map_scheme().to_string(); },
+                             "How the map's references were obfuscated.");
+
+  struct Map {};
+  py::class_<Map>(m, "Map", "Maps: posed obfuscated reference images with cached features (SQLite).")
+      .def_static(
+          "build",
+          [](const std::string& images, const std::string& model, const std::string& out,
+             const std::string& obfuscation, const std::string& features, const std::string& retrieval, uint64_t seed,
+             int jobs, const std::vector<std::string>& exclude, const std::optional<std::string>& models_dir_override,
+             const py::object& progress) {
+            MapBuildOptions options;
+            options.images_dir = images;
+            options.model_dir = model;
+            options.obfuscation = ObfuscationScheme::parse(obfuscation);
+            options.features.extractor = features;
+            options.retrieval.method = retrieval;
+            options.seed = seed;
+            options.jobs = jobs;
+            options.exclude = exclude;
+            options.models_dir = models_dir(models_dir_override.value_or(""));
+            ProgressForwarder forward(progress);
+            MapBuildSummary summary;
+            {
+              py::gil_scoped_release release;
+              summary = build_map(options, out, forward.function());
+            }
+            forward.rethrow();
+            return py::dict(py::arg("references") = summary.references, py::arg("added") = summary.added,
+                            py::arg("resumed") = summary.resumed, py::arg("complete") = summary.complete);
+          },
+          py::arg("images"), py::arg("model"), py::arg("out"), py::kw_only(), py::arg("obfuscation") = "original",
+          py::arg("features") = "sift", py::arg("retrieval") = "vlad", py::arg("seed") = 0, py::arg("jobs") = 1,
+          py::arg("exclude") = std::vector<std::string>{}, py::arg("models_dir") = py::none(),
+          py::arg("progress") = py::none(),
+          "Map.build(images, model, out, obfuscation=\"original\", features=\"sift\", retrieval=\"vlad\", seed=0,\n"
+          "jobs=1, exclude=[], models_dir=None, progress=None) -> {references, added, resumed, complete}: as\n"
+          "`obscura map build`: obfuscates the photos of COLMAP model `model` (scheme string, e.g.\n"
+          "\"segment(render=borders)\"), stores them with poses and features in the map file `out`; `exclude`\n"
+          "names images left out (held-out queries); retrieval \"vlad\" or \"none\". Releases the GIL.");
+}
+
+}  // namespace obscura::python
