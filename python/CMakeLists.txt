@@ -5,3 +5,20 @@ pybind11_add_module(obscura_python NO_EXTRAS ${OBSCURA_PYTHON_SOURCES})
 set_target_properties(obscura_python PROPERTIES OUTPUT_NAME obscura
                       LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(obscura_python PRIVATE obscura Python3::NumPy)
+
+if(OBSCURA_BUILD_TESTS)
+  # The pytest suite (python/tests) runs as one CTest test with the interpreter the module
+  # was built for; tests needing ../shared skip with a message when it is absent.
+  execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import pytest" RESULT_VARIABLE pytest_missing
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(pytest_missing)
+    message(STATUS "pytest not found for ${Python3_EXECUTABLE} (python3-pytest): the Python tests are not added")
+  else()
+    add_test(NAME python_module
+             COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/tests"
+             WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+    set_tests_properties(python_module PROPERTIES
+      LABELS python TIMEOUT 900
+      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};OBSCURA_CLI=$<TARGET_FILE:obscura_cli>")
+  endif()
+endif()

@@ -23,6 +23,7 @@ packages=(
   libfmt-dev libspdlog-dev libpng-dev libjpeg-dev libzstd-dev libfaiss-dev libhdf5-dev
   libtesseract-dev tesseract-ocr-eng fonts-dejavu-core fonts-dejavu-extra
   colmap darknet
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv
 )
 
 if [ "$install" = 1 ]; then
