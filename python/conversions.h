@@ -3,6 +3,7 @@
 // NumPy <-> library types for the bindings. Every converter names the argument in its
 // errors: a wrong dtype raises TypeError, a wrong shape ValueError.
 
+#include <array>
 #include <string>
 #include <vector>
 

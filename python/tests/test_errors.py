@@ -20,7 +20,7 @@ def test_wrong_dtype_is_a_type_error_naming_the_argument():
 
 
 def test_wrong_shape_is_a_value_error_naming_the_argument():
-    with pytest.raises(ValueError, match=r"expected shape \(N, 3\), got \(4,\)"):
+    with pytest.raises(ValueError, match=r"points: expected shape \(3,\), got \(4,\)"):
         obscura.Rigid3d().transform(np.zeros(4))
     with pytest.raises(ValueError, match=r"image: .* got shape \(10, 10, 2\)"):
         obscura.obfuscate(np.zeros((10, 10, 2), np.uint8), "blur")
