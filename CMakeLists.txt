@@ -36,6 +36,7 @@ target_precompile_headers(obscura PRIVATE <Eigen/Core> <Eigen/Geometry> <opencv2
 
 # The command-line tool.
 file(GLOB OBSCURA_APP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/apps/obscura/*.cc")
+list(FILTER OBSCURA_APP_SOURCES EXCLUDE REGEX "_test\\.cc$")
 add_executable(obscura_cli ${OBSCURA_APP_SOURCES})
 set_target_properties(obscura_cli PROPERTIES OUTPUT_NAME obscura)
 target_link_libraries(obscura_cli PRIVATE obscura CLI11::CLI11)
@@ -47,25 +48,34 @@ if(OBSCURA_BUILD_TESTS)
   file(GLOB OBSCURA_TESTING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/obscura/testing/*.cc")
   add_library(obscura_testing STATIC ${OBSCURA_TESTING_SOURCES})
   target_link_libraries(obscura_testing PUBLIC obscura GTest::gtest)
-  target_compile_definitions(obscura_testing PUBLIC
-    OBSCURA_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    OBSCURA_CLI_PATH="$<TARGET_FILE:obscura_cli>")
+  target_compile_definitions(obscura_testing PUBLIC OBSCURA_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-  # One test binary per pipeline stage, so a stage's tests rebuild and run alone.
+  # One test binary per pipeline stage (its subfolders included), so a stage's tests
+  # rebuild and run alone; none of them needs the CLI.
   file(GLOB OBSCURA_MODULE_DIRS LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/src/obscura/*")
   foreach(module_dir ${OBSCURA_MODULE_DIRS})
     get_filename_component(module "${module_dir}" NAME)
-    file(GLOB module_tests CONFIGURE_DEPENDS "${module_dir}/*_test.cc")
+    file(GLOB_RECURSE module_tests CONFIGURE_DEPENDS "${module_dir}/*_test.cc")
     if(module_tests)
       add_executable(obscura_${module}_test ${module_tests})
       target_link_libraries(obscura_${module}_test PRIVATE obscura_testing GTest::gtest_main)
-      add_dependencies(obscura_${module}_test obscura_cli)
       gtest_discover_tests(obscura_${module}_test
         DISCOVERY_MODE PRE_TEST
         DISCOVERY_TIMEOUT 60
         PROPERTIES LABELS ${module} TIMEOUT 900)
     endif()
   endforeach()
+
+  # The CLI run as a user would: the only test binary that needs the obscura binary.
+  file(GLOB OBSCURA_CLI_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/apps/obscura/*_test.cc")
+  add_executable(obscura_cli_test ${OBSCURA_CLI_TESTS})
+  target_link_libraries(obscura_cli_test PRIVATE obscura_testing GTest::gtest_main)
+  target_compile_definitions(obscura_cli_test PRIVATE OBSCURA_CLI_PATH="$<TARGET_FILE:obscura_cli>")
+  add_dependencies(obscura_cli_test obscura_cli)
+  gtest_discover_tests(obscura_cli_test
+    DISCOVERY_MODE PRE_TEST
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS cli TIMEOUT 900)
 endif()
 
 if(OBSCURA_BUILD_BENCHMARKS)

@@ -1,15 +1,9 @@
 // The service end to end on a small fountain-P11 map: a server on a free loopback port,
-// the client library and CLI against it, every documented refusal, overload, SIGTERM.
+// the client library against it, every documented refusal, overload. The CLI against it
+// (client, serve, SIGTERM) is in apps/obscura/cmd_serve_test.cc.
 
 #include "obscura/service/server.h"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <zlib.h>
 
 #include <chrono>
@@ -20,12 +14,10 @@
 
 #include "obscura/io/image_codec.h"
 #include "obscura/service/client.h"
-#include "obscura/testing/process.h"
+#include "obscura/testing/loopback_http.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/atomic_file.h"
-
-extern char** environ;
 
 namespace obscura {
 namespace {
@@ -34,64 +26,14 @@ using namespace std::chrono_literals;
 
 const std::string kApiKey = "test-key-0123456789abcdef";
 
-// A plain TCP connection to the loopback server, for requests no HTTP client would send
-// (truncated bodies, bodies sent in pieces).
-class RawConnection {
- public:
-  explicit RawConnection(int port) {
-    socket_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<uint16_t>(port));
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(socket_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0;
-  }
-  ~RawConnection() { ::close(socket_); }
-  bool connected() const { return connected_; }
-  void send(std::string_view bytes) {
-    while (!bytes.empty()) {
-      const ssize_t sent = ::send(socket_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
-      if (sent <= 0) return;
-      bytes.remove_prefix(static_cast<size_t>(sent));
-    }
-  }
-  // Everything until the server closes the connection.
-  std::string receive_all() {
-    std::string response;
-    char buffer[4096];
-    for (ssize_t n; (n = ::recv(socket_, buffer, sizeof(buffer), 0)) > 0;) response.append(buffer, n);
-    return response;
-  }
-
- private:
-  int socket_ = -1;
-  bool connected_ = false;
-};
-
-int status_of(const std::string& response) {
-  return response.size() > 12 ? std::stoi(response.substr(9, 3)) : 0;
-}
-
-struct Part {
-  std::string name, content, content_type;
-};
-
-std::string multipart_body(const std::vector<Part>& parts, const std::string& boundary) {
-  std::string body;
-  for (const Part& part : parts) {
-    body += "--" + boundary + "\r\nContent-Disposition: form-data; name=\"" + part.name + "\"";
-    if (part.name == "image") body += "; filename=\"query\"";
-    body += "\r\nContent-Type: " + part.content_type + "\r\n\r\n" + part.content + "\r\n";
-  }
-  return body + "--" + boundary + "--\r\n";
-}
+using testing::multipart_body;
+using testing::Part;
+using testing::RawConnection;
+using testing::status_of;
 
 std::string post_request(const std::string& body, const std::string& content_type, size_t content_length,
                          const std::string& key = kApiKey) {
-  std::string request = "POST /v1/localize HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: " + content_type +
-                        "\r\nContent-Length: " + std::to_string(content_length) + "\r\n";
-  if (!key.empty()) request += "Authorization: Bearer " + key + "\r\n";
-  return request + "\r\n" + body;
+  return testing::localize_request(body, content_type, content_length, key);
 }
 
 // A bilevel PNG whose header claims 20000x20000 pixels (valid CRC): a decompression bomb.
@@ -154,15 +96,6 @@ class ServerTest : public ::testing::Test {
     return encoder.encode(read_image(scene().image(name)), name, 0);
   }
 
-  std::string valid_body(const std::string& name, const std::string& boundary) const {
-    const EncodedQuery query = encoded(name);
-    return multipart_body({{"image", query.image, "image/png"},
-                           {"query", query_json(name, scene().camera(name), {}).dump(), "application/json"},
-                           {"global_descriptor", encode_global_descriptor(*query.global_descriptor),
-                            "application/octet-stream"}},
-                          boundary);
-  }
-
   static fs::path map_;
   static LocalizationServer* server_;
   static std::thread* thread_;
@@ -186,7 +119,7 @@ TEST_F(ServerTest, MapEndpointTellsTheSchemeWithoutServerPaths) {
   EXPECT_EQ(c.get("/v1/nothing").status, 404);
 }
 
-TEST_F(ServerTest, PosesEqualTheLibraryAndTheCliForTheSameInputsAndSeed) {
+TEST_F(ServerTest, PosesEqualTheLibraryForTheSameInputsAndSeed) {
   const Localizer library(map_, {testing::shared_models_dir(), std::nullopt});
   ServiceClient c = client();
   int localized = 0;
@@ -215,61 +148,6 @@ TEST_F(ServerTest, PosesEqualTheLibraryAndTheCliForTheSameInputsAndSeed) {
     }
   }
   EXPECT_GE(localized, 4);  // at least 0005 and one end query with both solvers
-
-  // The CLI on the original photo, the same seed: the same pose as the service.
-  const std::string name = "0005.jpg";
-  const testing::CommandResult cli = testing::run_command(
-      testing::shell_quote(testing::cli_path()) + " --models-dir " + testing::shell_quote(testing::shared_models_dir()) +
-      " localize --json --map " + testing::shell_quote(map_) + " --image " +
-      testing::shell_quote(scene().image(name)) + " --camera " + testing::shell_quote(scene().camera(name).to_string()) +
-      " --ransac-seed 7 2>/dev/null");
-  ASSERT_EQ(cli.exit_code, 0) << cli.output;
-  const nlohmann::json from_cli = nlohmann::json::parse(cli.output);
-  QueryOptions remote;
-  remote.ransac_seed = 7;
-  const ServiceReply reply = c.localize(encoded(name), name, scene().camera(name), remote);
-  ASSERT_EQ(reply.status, 200);
-  EXPECT_TRUE(same_pose(reply.body["pose"], from_cli["pose"])) << reply.body["pose"] << " vs " << from_cli["pose"];
-  const nlohmann::json& pose = reply.body["pose"];
-  Rigid3d cam_from_world;
-  cam_from_world.rotation = Eigen::Quaterniond(pose["qvec"][0], pose["qvec"][1], pose["qvec"][2], pose["qvec"][3]);
-  cam_from_world.translation = Eigen::Vector3d(pose["tvec"][0], pose["tvec"][1], pose["tvec"][2]);
-  EXPECT_LT(center_distance(cam_from_world, scene().cam_from_world(name)), 0.1);
-  EXPECT_LT(rotation_distance_deg(cam_from_world, scene().cam_from_world(name)), 1.0);
-}
-
-TEST_F(ServerTest, ClientCliPrintsThePoseOfLocalizeAndBenchReports) {
-  const fs::path key_file = testing::temp_dir("service_cli") / "key.txt";
-  write_file_atomic(key_file, kApiKey + "\n");
-  const std::string name = "0005.jpg";
-  const std::string common = testing::shell_quote(testing::cli_path()) + " --quiet --models-dir " +
-                             testing::shell_quote(testing::shared_models_dir());
-  const std::string query = " --image " + testing::shell_quote(scene().image(name)) + " --camera " +
-                            testing::shell_quote(scene().camera(name).to_string()) + " --ransac-seed 3";
-  const testing::CommandResult local =
-      testing::run_command(common + " localize --map " + testing::shell_quote(map_) + query);
-  ASSERT_EQ(local.exit_code, 0) << local.output;
-  auto client = [&](const std::string& subcommand) {
-    return common + " client " + subcommand + " --server " + url() + " --api-key-file " +
-           testing::shell_quote(key_file) + query;
-  };
-  const testing::CommandResult remote = testing::run_command(client("localize"));
-  ASSERT_EQ(remote.exit_code, 0) << remote.output;
-  EXPECT_EQ(remote.output, local.output);  // `name qw qx qy qz tx ty tz`, the same digits
-
-  const testing::CommandResult no_key = testing::run_command(
-      common + " client localize --server " + url() + query + " 2>&1");
-  EXPECT_EQ(no_key.exit_code, 1);
-  EXPECT_NE(no_key.output.find("401 (unauthorized)"), std::string::npos) << no_key.output;
-
-  const testing::CommandResult bench = testing::run_command(
-      client("bench") + " --concurrency 2 --duration 1");
-  ASSERT_EQ(bench.exit_code, 0) << bench.output;
-  const nlohmann::json report = nlohmann::json::parse(bench.output);
-  EXPECT_EQ(report["errors"], 0);
-  EXPECT_GE(report["requests"].get<int>(), 1);
-  EXPECT_GT(report["requests_per_second"].get<double>(), 0);
-  EXPECT_GE(report["latency_ms"]["p99"].get<double>(), report["latency_ms"]["p50"].get<double>());
 }
 
 TEST_F(ServerTest, MalformedRequestsGetTheirDocumentedStatusAndServingContinues) {
@@ -367,52 +245,6 @@ TEST_F(ServerTest, FullQueueAnswers503AndRecovers) {
   EXPECT_EQ(status, 200);
   small.stop();
   serving.join();
-}
-
-TEST_F(ServerTest, SigtermFinishesTheRequestInFlightAndExitsZero) {
-  int out[2];
-  ASSERT_EQ(pipe(out), 0);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, out[0]);
-  const std::string cli = testing::cli_path().string(), models = testing::shared_models_dir().string(),
-                    map = map_.string();
-  std::vector<std::string> argv_strings = {cli, "--quiet", "--models-dir", models, "serve", "--map", map, "--port", "0"};
-  std::vector<char*> argv;
-  for (std::string& s : argv_strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, cli.c_str(), &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  close(out[1]);
-  std::string line;
-  char c = 0;
-  while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
-  close(out[0]);
-  const size_t colon = line.rfind(':', line.find(" ("));
-  ASSERT_NE(colon, std::string::npos) << "unexpected first line: " << line;
-  const int port = std::stoi(line.substr(colon + 1));
-
-  const std::string boundary = "b0undary";
-  const std::string body = valid_body("0005.jpg", boundary);
-  const std::string request = post_request(body, "multipart/form-data; boundary=" + boundary, body.size(), "");
-  RawConnection connection(port);
-  ASSERT_TRUE(connection.connected());
-  connection.send(request.substr(0, request.size() / 2));
-  std::this_thread::sleep_for(200ms);
-  ASSERT_EQ(kill(pid, SIGTERM), 0);
-  std::this_thread::sleep_for(200ms);
-  connection.send(request.substr(request.size() / 2));
-  const std::string response = connection.receive_all();
-  EXPECT_EQ(status_of(response), 200) << response.substr(0, 400);
-  EXPECT_NE(response.find("\"localized\":true"), std::string::npos) << response.substr(0, 400);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  EXPECT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
-  // Stopped: nothing listens any more.
-  EXPECT_FALSE(RawConnection(port).connected());
 }
 
 }  // namespace

@@ -24,8 +24,6 @@ fs::path shared_models_dir() {
   return from_env_or_source("OBSCURA_MODELS", "../shared/models");
 }
 
-fs::path cli_path() { return OBSCURA_CLI_PATH; }
-
 fs::path temp_dir(const std::string& name) {
   const fs::path dir =
       fs::temp_directory_path() / ("obscura_test_" + std::to_string(::getpid())) / name;

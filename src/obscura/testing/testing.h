@@ -11,8 +11,6 @@ namespace obscura::testing {
 std::filesystem::path shared_data_dir();
 // ../shared/models (or $OBSCURA_MODELS); empty when absent.
 std::filesystem::path shared_models_dir();
-// The obscura CLI binary built alongside the tests.
-std::filesystem::path cli_path();
 // A fresh, empty directory for one test, removed at process exit is not guaranteed.
 std::filesystem::path temp_dir(const std::string& name);
 

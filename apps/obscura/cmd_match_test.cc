@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cli_test_support.h"
 #include "obscura/testing/testing.h"
 
 namespace obscura {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "obscura/io/image_codec.h"
+#include "cli_test_support.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/atomic_file.h"
 

@@ -9,6 +9,7 @@
 #include "obscura/localization/map_database.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/scenes.h"
+#include "cli_test_support.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/atomic_file.h"
 

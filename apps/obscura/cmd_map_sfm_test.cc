@@ -7,6 +7,7 @@
 #include "obscura/sfm/similarity_alignment.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/scenes.h"
+#include "cli_test_support.h"
 #include "obscura/testing/testing.h"
 
 namespace obscura {
