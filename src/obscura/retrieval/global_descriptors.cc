@@ -4,7 +4,7 @@
 #include <set>
 
 #include "obscura/io/blob.h"
-#include "obscura/io/hloc_h5.h"
+#include "obscura/features/hloc_h5.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 

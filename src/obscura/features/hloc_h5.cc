@@ -1,4 +1,4 @@
-#include "obscura/io/hloc_h5.h"
+#include "obscura/features/hloc_h5.h"
 
 #include <algorithm>
 #include <cmath>
