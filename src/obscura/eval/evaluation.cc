@@ -19,6 +19,7 @@
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/parallel.h"
+#include "obscura/util/random.h"
 
 namespace obscura {
 namespace fs = std::filesystem;
@@ -244,7 +245,7 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     query.name = image.name;
     query.image = read_image(options.images_dir / image.name);
     query.camera = model.camera_of(image);
-    query.seed = image_seed(options.seed, image.name);
+    query.seed = options.seed;
     if (leave_one_out) query.exclude_reference = image.name;
     LocalizeOptions localize = options.localize;
     localize.seed = image_seed(options.localize.seed, image.name);

@@ -163,7 +163,7 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
            original.cols, original.rows, options.model_dir.string(), camera.width, camera.height);
     }
     const ObfuscatedImage obfuscated =
-        obfuscator->apply(original, {options.models_dir, image_seed(options.seed, image.name), image.name});
+        obfuscator->apply(original, {options.models_dir, options.seed, image.name});
     const ImageFormat format = storage_format(options.image_format, scheme, obfuscated);
 
     MapReference reference;

@@ -62,14 +62,4 @@ void RetrievalConfig::check() const {
   }
 }
 
-uint64_t image_seed(uint64_t seed, const std::string& name) {
-  // FNV-1a over the name, then mixed with the seed (SplitMix64 finaliser).
-  uint64_t hash = 0xcbf29ce484222325ULL;
-  for (const char c : name) hash = (hash ^ static_cast<uint8_t>(c)) * 0x100000001b3ULL;
-  uint64_t z = hash ^ (seed + 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 }  // namespace obscura

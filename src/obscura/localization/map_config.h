@@ -35,8 +35,4 @@ struct RetrievalConfig {
   void check() const;
 };
 
-// The seed used to obfuscate one image: a map's seed mixed with the image name, so every
-// image gets its own random colours and the result does not depend on processing order.
-uint64_t image_seed(uint64_t seed, const std::string& name);
-
 }  // namespace obscura

@@ -12,6 +12,7 @@
 #include "obscura/obfuscation/ade20k.h"
 #include "obscura/obfuscation/label_directory.h"
 #include "obscura/obfuscation/method.h"
+#include "obscura/util/random.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
@@ -196,7 +197,7 @@ class AnonymizeObfuscator : public Obfuscator {
         if (object_classes_.count(detection.class_id)) wanted.push_back(std::move(detection));
       }
       if (options_.shape == "refined") {
-        refine_objects(image, wanted, image_seed(context), grow, mask);
+        refine_objects(image, wanted, image_seed(context.seed, context.image_name), grow, mask);
       } else {
         mask |= detection_mask(wanted, image.size(), grow);
       }

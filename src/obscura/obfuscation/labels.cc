@@ -5,6 +5,7 @@
 #include "obscura/obfuscation/label_map.h"
 #include "obscura/obfuscation/label_render.h"
 #include "obscura/obfuscation/method.h"
+#include "obscura/util/random.h"
 #include "obscura/obfuscation/text_filter.h"
 #include "obscura/util/error.h"
 
@@ -59,7 +60,7 @@ class LabelsObfuscator : public Obfuscator {
     } else if (options_.render == "semantic") {
       result.image = render_label_colours(classes);
     } else {
-      result.image = render_random_colours(result.labels, image_seed(context));
+      result.image = render_random_colours(result.labels, image_seed(context.seed, context.image_name));
     }
     return result;
   }

@@ -30,8 +30,4 @@ MethodDefinition anonymize_method();
 // 8-bit BGR view of an input image (grey and BGRA are converted); throws on other types.
 cv::Mat to_bgr(const cv::Mat& image);
 
-// The seed for one image's random choices: the context's seed mixed with the image
-// name, so images of a batch get unrelated colourings yet every run repeats them.
-uint64_t image_seed(const ObfuscationContext& context);
-
 }  // namespace obscura

@@ -72,12 +72,6 @@ std::unique_ptr<Obfuscator> make_obfuscator(const ObfuscationScheme& scheme,
   return method.create({scheme.method, method.resolve(scheme.params)}, models_dir);
 }
 
-uint64_t image_seed(const ObfuscationContext& context) {
-  uint64_t hash = 0xcbf29ce484222325ULL;  // FNV-1a
-  for (const unsigned char ch : context.image_name) hash = (hash ^ ch) * 0x100000001b3ULL;
-  return context.seed ^ hash;
-}
-
 cv::Mat to_bgr(const cv::Mat& image) {
   if (image.empty()) fail("cannot obfuscate an empty image");
   if (image.depth() != CV_8U) {

@@ -16,7 +16,9 @@ namespace obscura {
 // Per-image inputs besides the pixels.
 struct ObfuscationContext {
   std::filesystem::path models_dir;  // where the ONNX models are (see util/resources.h)
-  uint64_t seed = 0;                 // for random segment colours and GrabCut
+  // The run's seed (a map's, `obscura obfuscate --seed`): methods draw segment colours
+  // and GrabCut from image_seed(seed, image_name) (util/random.h).
+  uint64_t seed = 0;
   std::string image_name;            // relative name, for labels=DIR lookups
 };
 

@@ -4,6 +4,7 @@
 #include "obscura/obfuscation/label_map.h"
 #include "obscura/obfuscation/label_render.h"
 #include "obscura/obfuscation/method.h"
+#include "obscura/util/random.h"
 #include "obscura/obfuscation/segmenter.h"
 #include "obscura/obfuscation/text_filter.h"
 #include "obscura/util/error.h"
@@ -67,7 +68,7 @@ class SegmentObfuscator : public Obfuscator {
       result.image = render_borders(result.labels, thickness);
       result.two_valued = true;
     } else {
-      result.image = render_random_colours(result.labels, image_seed(context));
+      result.image = render_random_colours(result.labels, image_seed(context.seed, context.image_name));
     }
     return result;
   }

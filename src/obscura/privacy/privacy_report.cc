@@ -16,6 +16,7 @@
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/parallel.h"
+#include "obscura/util/random.h"
 
 namespace obscura {
 namespace {
@@ -236,7 +237,7 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
     try {
       const ObfuscationContext context{options.models_dir, options.seed, input.name};
       const cv::Mat image = downscaled(to_bgr(read_image(input.path)), options.max_side);
-      const RenderedText worded = render_words(image, options.words, image_seed(context));
+      const RenderedText worded = render_words(image, options.words, image_seed(options.seed, input.name));
       if (label_source) {
         const ObfuscatedImage segments = label_source->apply(worded.image, context);
         cv::Mat labels16;

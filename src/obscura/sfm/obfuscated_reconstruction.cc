@@ -5,7 +5,6 @@
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_config.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
 #include "obscura/util/parallel.h"
@@ -44,7 +43,7 @@ ColmapRunSummary reconstruct_obfuscated(const ObfuscatedSfmOptions& options, con
     const std::string name = names[i].generic_string();
     const cv::Mat image = read_image(options.images_dir / names[i]);
     const ObfuscatedImage obfuscated =
-        obfuscator->apply(image, {options.models_dir, image_seed(options.seed, name), name});
+        obfuscator->apply(image, {options.models_dir, options.seed, name});
     const fs::path target = obfuscated_dir / (name + kObfuscatedSuffix);
     fs::create_directories(target.parent_path());
     write_image(target, obfuscated.image, ImageFormat::png);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 
 namespace obscura {
 
@@ -42,5 +43,11 @@ class Random {
  private:
   uint64_t state_ = 0;
 };
+
+// The seed of one image's random choices (segment colours, GrabCut, RANSAC): a run's
+// seed mixed with the image's name, so every image gets its own stream and the result
+// does not depend on processing order. Maps, `obscura obfuscate`, queries and
+// evaluations all use it, so one seed gives one output per image everywhere.
+uint64_t image_seed(uint64_t seed, std::string_view name);
 
 }  // namespace obscura
