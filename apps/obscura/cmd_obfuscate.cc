@@ -1,23 +1,19 @@
 // obscura obfuscate: every obfuscation scheme of the paper over a batch of images.
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <mutex>
 #include <thread>
 
-#include <unistd.h>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "commands.h"
 #include "obscura/io/image_files.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/obfuscation/batch_obfuscation.h"
 #include "obscura/obfuscation/border_repeatability.h"
 #include "obscura/obfuscation/contact_sheet.h"
 #include "obscura/obfuscation/label_render.h"
@@ -48,46 +44,8 @@ struct ObfuscateOptions {
   bool repeatability = false;
 };
 
-struct InputImage {
-  fs::path path;
-  std::string name;  // relative name: outputs and label maps are found by it
-};
-
-// Files are taken as given (any extension: a non-image fails with a clear reason);
-// folders contribute their image files, recursively, named relative to the folder.
-std::vector<InputImage> collect_inputs(const std::vector<std::string>& inputs) {
-  std::vector<InputImage> images;
-  for (const std::string& input : inputs) {
-    const fs::path path(input);
-    if (fs::is_directory(path)) {
-      for (ImageFile& file : list_image_files(path, ImageFileKind::kAny)) {
-        images.push_back({std::move(file.path), std::move(file.name)});
-      }
-    } else {
-      images.push_back({path, path.filename().string()});
-    }
-  }
-  std::map<std::string, fs::path> seen;
-  for (const InputImage& image : images) {
-    const auto [it, inserted] = seen.emplace(image.name, image.path);
-    if (!inserted) {
-      fail("inputs {} and {} have the same name {}; outputs would overwrite each other", it->second.string(),
-           image.path.string(), image.name);
-    }
-  }
-  return images;
-}
-
-fs::path output_path(const fs::path& dir, const std::string& name, ImageFormat format) {
-  fs::path relative(name);
-  // "a.pbm.zst" is one image: drop both parts of a compressed input's extension.
-  if (relative.extension() == ".zst") relative.replace_extension();
-  relative.replace_extension(image_format_extension(format));
-  return dir / relative;
-}
-
-ImageFormat choose_format(const std::string& requested, const ObfuscatedImage& result) {
-  return requested == "auto" ? auto_image_format(result) : parse_image_format(requested);
+std::vector<ImageFile> collect_inputs(const std::vector<std::string>& inputs) {
+  return collect_image_files({inputs.begin(), inputs.end()}, ImageFileKind::kAny);
 }
 
 void print_methods(bool json) {
@@ -126,88 +84,30 @@ void print_methods(bool json) {
   }
 }
 
-struct Outcome {
-  bool ok = false;
-  std::string error;
-  size_t bytes = 0;
-  std::string format;
-};
-
 void run_batch(const ObfuscateOptions& options, const GlobalOptions& global) {
   if (options.out.empty()) fail("--out DIR is required");
   if (options.inputs.empty()) fail("no input images given");
   if (options.jobs < 0) fail("--jobs must be >= 0");
-  if (options.format != "auto") parse_image_format(options.format);
-  EncodeOptions encode;
-  encode.jpeg_quality = options.jpeg_quality;
-  encode.check();
-  const ObfuscationScheme scheme{options.method, Params::parse(options.settings)};
-  const fs::path models = models_dir(global.models_dir);
-  const std::unique_ptr<Obfuscator> obfuscator = make_obfuscator(scheme, models);
-  const std::vector<InputImage> images = collect_inputs(options.inputs);
+  FolderOutputOptions output;
+  output.out_dir = options.out;
+  output.format = options.format;
+  output.encode.jpeg_quality = options.jpeg_quality;
+  output.labels_dir = options.labels_out;
+  const std::vector<ImageFile> images = collect_inputs(options.inputs);
   if (images.empty()) fail("no images found in the inputs");
-
-  const fs::path out_dir(options.out);
-  fs::create_directories(out_dir);
-  if (!options.labels_out.empty()) fs::create_directories(options.labels_out);
-  nlohmann::json record = {{"obscura_version", OBSCURA_VERSION},
-                           {"scheme", obfuscator->scheme().to_json()},
-                           {"scheme_string", obfuscator->scheme().to_string()},
-                           {"seed", options.seed},
-                           {"format", options.format}};
-  write_file_atomic(out_dir / "obfuscation.json", record.dump(2) + "\n");
-
+  check_folder_outputs(images, output);
+  BatchObfuscationOptions batch;
+  batch.models_dir = models_dir(global.models_dir);
+  batch.seed = options.seed;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = static_cast<int>(std::min<size_t>(options.jobs > 0 ? options.jobs : cores, images.size()));
-  // Parallelism comes from the images; OpenCV's own threads would only compete.
-  if (jobs > 1) cv::setNumThreads(1);
+  batch.jobs = static_cast<int>(std::min<size_t>(options.jobs > 0 ? options.jobs : cores, images.size()));
+  const std::unique_ptr<Obfuscator> obfuscator =
+      make_obfuscator({options.method, Params::parse(options.settings)}, batch.models_dir);
 
-  std::vector<Outcome> outcomes(images.size());
-  std::atomic<size_t> next{0};
-  std::mutex progress_mutex;
-  size_t done = 0;
   Progress progress("obfuscate", images.size(), global.quiet);
   const auto start = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (size_t i = next++; i < images.size(); i = next++) {
-      Outcome& outcome = outcomes[i];
-      try {
-        const cv::Mat image = read_image(images[i].path);
-        const ObfuscationContext context{models, options.seed, images[i].name};
-        const ObfuscatedImage result = obfuscator->apply(image, context);
-        const ImageFormat format = choose_format(options.format, result);
-        const std::string bytes = encode_image(result.image, format, encode);
-        const fs::path target = output_path(out_dir, images[i].name, format);
-        fs::create_directories(target.parent_path());
-        write_file_atomic(target, bytes);
-        if (!options.labels_out.empty() && !result.labels.empty()) {
-          double max_label = 0;
-          cv::minMaxLoc(result.labels, nullptr, &max_label);
-          if (max_label > 65535) fail("more than 65536 segments: cannot store them as a 16-bit PNG");
-          cv::Mat labels16;
-          result.labels.convertTo(labels16, CV_16U);
-          const fs::path labels_target = output_path(options.labels_out, images[i].name, ImageFormat::png);
-          fs::create_directories(labels_target.parent_path());
-          write_image(labels_target, labels16, ImageFormat::png);
-        }
-        outcome.ok = true;
-        outcome.bytes = bytes.size();
-        outcome.format = std::string(image_format_name(format));
-      } catch (const Error& e) {
-        outcome.error = e.what();
-      } catch (const cv::Exception& e) {
-        outcome.error = fmt::format("{}: OpenCV error: {}", images[i].path.string(), e.err);
-      } catch (const std::exception& e) {
-        outcome.error = fmt::format("{}: {}", images[i].path.string(), e.what());
-      }
-      std::lock_guard lock(progress_mutex);
-      progress.update(++done);
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
-  worker();
-  for (std::thread& thread : threads) thread.join();
+  const std::vector<WrittenImage> written_images =
+      obfuscate_to_folder(*obfuscator, images, output, batch, [&](size_t done, size_t) { progress.update(done); });
   progress.finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -215,27 +115,27 @@ void run_batch(const ObfuscateOptions& options, const GlobalOptions& global) {
   std::map<std::string, size_t> formats;
   nlohmann::json failures = nlohmann::json::array();
   for (size_t i = 0; i < images.size(); ++i) {
-    if (outcomes[i].ok) {
+    if (written_images[i].error.empty()) {
       ++written;
-      total_bytes += outcomes[i].bytes;
-      ++formats[outcomes[i].format];
+      total_bytes += written_images[i].bytes;
+      ++formats[std::string(image_format_name(written_images[i].format))];
     } else {
-      failures.push_back({{"input", images[i].path.string()}, {"error", outcomes[i].error}});
+      failures.push_back({{"input", images[i].path.string()}, {"error", written_images[i].error}});
     }
   }
   nlohmann::json summary = {{"scheme", obfuscator->scheme().to_string()},
-                            {"out", out_dir.string()},
+                            {"out", options.out},
                             {"images", images.size()},
                             {"written", written},
                             {"failed", failures},
                             {"formats", formats},
                             {"mean_bytes", written ? static_cast<double>(total_bytes) / written : 0.0},
                             {"seconds", seconds},
-                            {"jobs", jobs}};
+                            {"jobs", batch.jobs}};
   std::printf("%s\n", summary.dump(2).c_str());
   if (!global.quiet) {
     std::fprintf(stderr, "obfuscate: %zu of %zu images written to %s, mean %.1f kB per image\n", written,
-                 images.size(), out_dir.string().c_str(), written ? total_bytes / 1000.0 / written : 0.0);
+                 images.size(), options.out.c_str(), written ? total_bytes / 1000.0 / written : 0.0);
   }
   if (!failures.empty()) {
     for (const auto& failure : failures) {
@@ -309,73 +209,18 @@ void run_contact_sheet(const ObfuscateOptions& options, const GlobalOptions& glo
   const fs::path input(options.inputs[0]);
   const cv::Mat image = read_image(input);
   const fs::path models = models_dir(global.models_dir);
-  const std::string name = input.filename().string();
-
-  // The labels method renders label maps made elsewhere; the sheet feeds it the fine
-  // segmentation, written to a temporary folder.
-  const fs::path label_dir = fs::temp_directory_path() / fmt::format("obscura_contact_sheet_{}", ::getpid());
-  fs::create_directories(label_dir);
-  struct Entry {
-    std::string title;
-    std::string scheme;
-  };
-  const std::string dir = label_dir.string();
-  const std::vector<Entry> entries = {
-      {"original", "original"},
-      {"blur ksize=41", "blur(ksize=41)"},
-      {"blur ksize=81", "blur(ksize=81)"},
-      {"pixelize factor=10", "pixelize(factor=10)"},
-      {"pixelize factor=20", "pixelize(factor=20)"},
-      {"canny", "canny"},
-      {"edges-ldc", "edges-ldc"},
-      {"segment coarse masks", "segment(granularity=coarse,render=masks)"},
-      {"segment coarse borders", "segment(granularity=coarse,render=borders)"},
-      {"segment fine masks", "segment(granularity=fine,render=masks)"},
-      {"segment fine borders", "segment(granularity=fine,render=borders)"},
-      {"segment fine borders text-filter", "segment(granularity=fine,render=borders,text-filter=1)"},
-      {"labels semantic (fine map)", "labels(dir=" + dir + ",render=semantic)"},
-      {"labels random (fine map)", "labels(dir=" + dir + ",render=random)"},
-      {"anonymize single box", "anonymize(fill=single,shape=box)"},
-      {"anonymize inpaint refined", "anonymize(fill=inpaint,shape=refined)"},
-  };
-  std::vector<ContactSheetTile> tiles;
-  Progress progress("contact sheet", entries.size(), global.quiet);
-  try {
-    for (size_t i = 0; i < entries.size(); ++i) {
-      const auto obfuscator = make_obfuscator(ObfuscationScheme::parse(entries[i].scheme), models);
-      const ObfuscatedImage result = obfuscator->apply(image, {models, options.seed, name});
-      if (entries[i].scheme == "segment(granularity=fine,render=masks)") {
-        cv::Mat labels16;
-        result.labels.convertTo(labels16, CV_16U);
-        write_image(output_path(label_dir, name, ImageFormat::png), labels16, ImageFormat::png);
-      }
-      tiles.push_back({entries[i].title, result.image});
-      progress.update(i + 1);
-    }
-  } catch (...) {
-    fs::remove_all(label_dir);
-    throw;
-  }
-  fs::remove_all(label_dir);
-  progress.finish();
-  const cv::Mat sheet = make_contact_sheet(tiles, 4, 400);
-  // The largest quality that keeps the sheet under 300 kB.
+  Progress progress("contact sheet", kMethodContactSheetTiles, global.quiet);
   constexpr size_t kBudget = 300'000;
-  std::string bytes;
-  int quality = 90;
-  for (; quality >= 30; quality -= 5) {
-    EncodeOptions encode;
-    encode.jpeg_quality = quality;
-    bytes = encode_image(sheet, ImageFormat::jpg, encode);
-    if (bytes.size() < kBudget) break;
-  }
-  if (bytes.size() >= kBudget) fail("contact sheet does not fit in {} bytes even at JPEG quality 30", kBudget);
-  write_file_atomic(options.contact_sheet, bytes);
+  const MethodContactSheet sheet =
+      make_method_contact_sheet(image, input.filename().string(), models, options.seed, kBudget,
+                                [&](size_t done, size_t) { progress.update(done); });
+  progress.finish();
+  write_file_atomic(options.contact_sheet, sheet.jpeg);
   const nlohmann::json summary = {{"contact_sheet", options.contact_sheet},
-                                  {"bytes", bytes.size()},
-                                  {"jpeg_quality", quality},
-                                  {"tiles", tiles.size()},
-                                  {"size", {sheet.cols, sheet.rows}}};
+                                  {"bytes", sheet.jpeg.size()},
+                                  {"jpeg_quality", sheet.jpeg_quality},
+                                  {"tiles", sheet.tiles},
+                                  {"size", {sheet.size.width, sheet.size.height}}};
   std::printf("%s\n", summary.dump(2).c_str());
 }
 

@@ -29,4 +29,16 @@ std::vector<ImageFile> list_image_files(const fs::path& dir, ImageFileKind kind)
   return files;
 }
 
+std::vector<ImageFile> collect_image_files(const std::vector<fs::path>& inputs, ImageFileKind kind) {
+  std::vector<ImageFile> files;
+  for (const fs::path& input : inputs) {
+    if (fs::is_directory(input)) {
+      for (ImageFile& file : list_image_files(input, kind)) files.push_back(std::move(file));
+    } else {
+      files.push_back({input, input.filename().string()});
+    }
+  }
+  return files;
+}
+
 }  // namespace obscura

@@ -24,4 +24,9 @@ bool has_image_extension(const std::filesystem::path& path, ImageFileKind kind);
 // link is named by where it lies, never by its target (which could lie outside the folder).
 std::vector<ImageFile> list_image_files(const std::filesystem::path& dir, ImageFileKind kind);
 
+// What a command is given: files are taken as given (any extension; a non-image fails
+// later with a clear reason) and named by their file name; folders contribute
+// list_image_files(folder, kind).
+std::vector<ImageFile> collect_image_files(const std::vector<std::filesystem::path>& inputs, ImageFileKind kind);
+
 }  // namespace obscura

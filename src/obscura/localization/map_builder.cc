@@ -12,12 +12,12 @@
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
 #include "obscura/localization/map_database.h"
+#include "obscura/obfuscation/batch_obfuscation.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/retrieval/global_descriptors.h"
 #include "obscura/retrieval/vlad.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
-#include "obscura/util/parallel.h"
 
 namespace obscura {
 namespace fs = std::filesystem;
@@ -151,19 +151,21 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
   for (const ColmapImage* image : selected) {
     if (!map->has_reference(image->name)) todo.push_back(image);
   }
+  std::vector<ImageFile> inputs;
+  for (const ColmapImage* image : todo) inputs.push_back({options.images_dir / image->name, image->name});
+  BatchObfuscationOptions batch;
+  batch.models_dir = options.models_dir;
+  batch.seed = options.seed;
+  batch.jobs = options.jobs;
   std::mutex write_mutex;
-  size_t done = selected.size() - todo.size();
-  if (progress) progress(done, selected.size());
-  parallel_for(todo.size(), options.jobs, [&](size_t item) {
+  const size_t already = selected.size() - todo.size();
+  auto store = [&](size_t item, const cv::Mat& original, const ObfuscatedImage& obfuscated) {
     const ColmapImage& image = *todo[item];
     const Camera& camera = model.camera_of(image);
-    const cv::Mat original = read_image(options.images_dir / image.name);
     if (original.cols != camera.width || original.rows != camera.height) {
-      fail("{}: image is {}x{} but its camera in {} is {}x{}", (options.images_dir / image.name).string(),
-           original.cols, original.rows, options.model_dir.string(), camera.width, camera.height);
+      fail("{}: image is {}x{} but its camera in {} is {}x{}", inputs[item].path.string(), original.cols,
+           original.rows, options.model_dir.string(), camera.width, camera.height);
     }
-    const ObfuscatedImage obfuscated =
-        obfuscator->apply(original, {options.models_dir, options.seed, image.name});
     const ImageFormat format = storage_format(options.image_format, scheme, obfuscated);
 
     MapReference reference;
@@ -183,8 +185,9 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
     }
     std::lock_guard lock(write_mutex);
     map->put_reference(reference, staged);
-    ++done;
-    if (progress) progress(done, selected.size());
+  };
+  obfuscate_batch(*obfuscator, inputs, batch, store, [&](size_t done, size_t) {
+    if (progress) progress(already + done, selected.size());
   });
   summary.added = static_cast<int>(todo.size());
   summary.references = static_cast<int>(map->count_references());

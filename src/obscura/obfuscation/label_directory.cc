@@ -55,4 +55,14 @@ cv::Mat LabelDirectory::load(const std::string& image_name, cv::Size size) const
   return labels;
 }
 
+void write_label_png(const fs::path& path, const cv::Mat& labels) {
+  double max_label = 0;
+  cv::minMaxLoc(labels, nullptr, &max_label);
+  if (max_label > 65535) fail("{}: more than 65536 segments: cannot store them as a 16-bit PNG", path.string());
+  cv::Mat labels16;
+  labels.convertTo(labels16, CV_16U);
+  fs::create_directories(path.parent_path());
+  write_image(path, labels16, ImageFormat::png);
+}
+
 }  // namespace obscura

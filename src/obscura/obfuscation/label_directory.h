@@ -26,4 +26,9 @@ class LabelDirectory {
   std::filesystem::path dir_;
 };
 
+// Writes segment ids (CV_32S, as ObfuscatedImage::labels) as the 16-bit PNG a
+// LabelDirectory reads, creating the parent folder; throws when there are more than
+// 65536 segments.
+void write_label_png(const std::filesystem::path& path, const cv::Mat& labels);
+
 }  // namespace obscura

@@ -10,6 +10,7 @@
 
 #include "obscura/eval/report.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/obfuscation/label_directory.h"
 #include "obscura/obfuscation/method.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/image_quality.h"
@@ -240,12 +241,8 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
       const RenderedText worded = render_words(image, options.words, image_seed(options.seed, input.name));
       if (label_source) {
         const ObfuscatedImage segments = label_source->apply(worded.image, context);
-        cv::Mat labels16;
-        segments.labels.convertTo(labels16, CV_16U);
         fs::path target = options.generated_labels_dir / input.name;
-        target.replace_extension(".png");
-        fs::create_directories(target.parent_path());
-        write_image(target, labels16, ImageFormat::png);
+        write_label_png(target.replace_extension(".png"), segments.labels);
       }
       const std::vector<Detection> original_objects = detector.detect(worded.image);
       for (size_t s = 0; s < report.schemes.size(); ++s) {

@@ -1,13 +1,11 @@
-#include "obscura/io/image_files.h"
 #include "obscura/sfm/obfuscated_reconstruction.h"
-
-#include <mutex>
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/io/image_files.h"
+#include "obscura/obfuscation/batch_obfuscation.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
-#include "obscura/util/parallel.h"
 
 namespace obscura {
 namespace fs = std::filesystem;
@@ -29,27 +27,26 @@ ColmapRunSummary reconstruct_obfuscated(const ObfuscatedSfmOptions& options, con
   options.check();
   // Fail on a missing program before the (slow) obfuscation.
   require_colmap(options.colmap);
-  std::vector<fs::path> names;
-  for (const ImageFile& file : list_image_files(options.images_dir, ImageFileKind::kPhoto)) names.push_back(file.name);
-  if (names.size() < 2) fail("--images: {} holds {} images; SfM needs at least 2", options.images_dir.string(), names.size());
+  const std::vector<ImageFile> images = list_image_files(options.images_dir, ImageFileKind::kPhoto);
+  if (images.size() < 2) {
+    fail("--images: {} holds {} images; SfM needs at least 2", options.images_dir.string(), images.size());
+  }
 
   const std::unique_ptr<Obfuscator> obfuscator = make_obfuscator(options.obfuscation, options.models_dir);
   const fs::path obfuscated_dir = options.workspace / "images";
   fs::remove_all(obfuscated_dir);
   fs::create_directories(obfuscated_dir);
-  std::mutex progress_mutex;
-  size_t done = 0;
-  parallel_for(names.size(), options.jobs, [&](size_t i) {
-    const std::string name = names[i].generic_string();
-    const cv::Mat image = read_image(options.images_dir / names[i]);
-    const ObfuscatedImage obfuscated =
-        obfuscator->apply(image, {options.models_dir, options.seed, name});
-    const fs::path target = obfuscated_dir / (name + kObfuscatedSuffix);
+  BatchObfuscationOptions batch;
+  batch.models_dir = options.models_dir;
+  batch.seed = options.seed;
+  batch.jobs = options.jobs;
+  auto write = [&](size_t i, const cv::Mat&, const ObfuscatedImage& obfuscated) {
+    const fs::path target = obfuscated_dir / (images[i].name + kObfuscatedSuffix);
     fs::create_directories(target.parent_path());
     write_image(target, obfuscated.image, ImageFormat::png);
-    std::lock_guard lock(progress_mutex);
-    ++done;
-    if (progress.obfuscated) progress.obfuscated(done, names.size());
+  };
+  obfuscate_batch(*obfuscator, images, batch, write, [&](size_t done, size_t total) {
+    if (progress.obfuscated && done > 0) progress.obfuscated(done, total);
   });
 
   const fs::path raw = options.workspace / "model";
