@@ -1,5 +1,6 @@
 // The `obscura obfuscate` command end to end: batches with broken inputs, names, formats.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -8,8 +9,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "obscura/io/image_codec.h"
 #include "cli_test_support.h"
+#include "obscura/io/image_codec.h"
+#include "obscura/localization/map_builder.h"
+#include "obscura/localization/map_database.h"
+#include "obscura/obfuscation/batch_obfuscation.h"
+#include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/atomic_file.h"
 
@@ -82,6 +87,84 @@ TEST(ObfuscateCli, BrokenInputsFailAloneAndTheBatchCompletes) {
   EXPECT_EQ(record["scheme"]["method"], "segment");
   EXPECT_EQ(record["scheme"]["params"]["granularity"], "coarse");
   EXPECT_EQ(record["scheme"]["params"]["render"], "borders");
+}
+
+// Issue 18, defect 10: "a.jpg" and "a.png" would both be written to "a.png" (and were
+// counted as two written): refused before any work, naming both inputs.
+TEST(ObfuscateCli, InputsWithOneOutputNameFailBeforeAnyWork) {
+  const fs::path dir = testing::temp_dir("obfuscate_cli_collision");
+  const cv::Mat grey(32, 32, CV_8UC1, cv::Scalar(128));
+  fs::create_directories(dir / "in");
+  write_image(dir / "in/a.jpg", grey, ImageFormat::jpg);
+  write_image(dir / "in/a.png", grey, ImageFormat::png);
+  const fs::path out = dir / "out";
+  const CliRun run = run_cli("-q obfuscate -m blur " + (dir / "in").string() + " -o " + out.string(), dir);
+  EXPECT_EQ(run.code, 1) << run.out;
+  EXPECT_NE(run.err.find((dir / "in/a.jpg").string()), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find((dir / "in/a.png").string()), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("would both be written to " + (out / "a").string()), std::string::npos) << run.err;
+  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// Issue 18, defect 11: a file given as the output folder said "internal error".
+TEST(ObfuscateCli, AFileAsOutputFolderFailsWithAReason) {
+  const fs::path dir = testing::temp_dir("obfuscate_cli_out_file");
+  write_image(dir / "a.png", cv::Mat(32, 32, CV_8UC1, cv::Scalar(128)), ImageFormat::png);
+  write_file_atomic(dir / "file.txt", "not a folder\n");
+  for (const std::string flag : {"-o " + (dir / "file.txt").string(),
+                                 "-o " + (dir / "out").string() + " --labels-out " + (dir / "file.txt").string()}) {
+    const CliRun run = run_cli("-q obfuscate -m blur " + (dir / "a.png").string() + " " + flag, dir);
+    EXPECT_EQ(run.code, 1) << flag;
+    EXPECT_EQ(run.err.find("internal error"), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find((dir / "file.txt").string() + ": exists and is not a folder"), std::string::npos) << run.err;
+    EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
+    EXPECT_EQ(read_file(dir / "file.txt"), "not a folder\n");
+  }
+  const CliRun nested = run_cli("-q obfuscate -m blur " + (dir / "a.png").string() + " -o " +
+                                (dir / "file.txt/out").string(), dir);
+  EXPECT_EQ(nested.code, 1);
+  EXPECT_EQ(nested.err.find("internal error"), std::string::npos) << nested.err;
+  EXPECT_NE(nested.err.find("cannot create the folder"), std::string::npos) << nested.err;
+}
+
+// One image_seed: `obscura obfuscate --seed S` gives every image the pixels a map built
+// with seed S stores (random segment colours depend on the seed).
+TEST(ObfuscateCli, SeedGivesTheImagesOfAMapBuiltWithThatSeed) {
+  OBSCURA_REQUIRE_DATA();
+  const testing::SmallFountain& scene = testing::small_fountain();
+  const fs::path dir = testing::temp_dir("obfuscate_cli_seed");
+  const std::string scheme = "segment(granularity=coarse,render=masks)";
+  MapBuildOptions options;
+  options.images_dir = scene.images_dir;
+  options.model_dir = scene.model_dir;
+  options.obfuscation = ObfuscationScheme::parse(scheme);
+  options.retrieval.method = "none";
+  options.exclude = scene.queries;
+  options.seed = 5;
+  build_map(options, dir / "map.obscura");
+  MapDatabase map = MapDatabase::open(dir / "map.obscura");
+  const std::vector<MapReference> references = map.read_references(/*with_images=*/true);
+  ASSERT_EQ(references.size(), scene.references.size());
+
+  for (const uint64_t seed : {5, 6}) {
+    const fs::path out = dir / ("seed" + std::to_string(seed));
+    const CliRun run = run_cli("-q obfuscate -m segment --set granularity=coarse --set render=masks --seed " +
+                                   std::to_string(seed) + " " + scene.images_dir.string() + " -o " + out.string(),
+                               dir);
+    ASSERT_EQ(run.code, 0) << run.err;
+    for (const MapReference& reference : references) {
+      const cv::Mat stored = decode_image(reference.image, {}, reference.name);
+      const cv::Mat written = read_image(obfuscated_output_path(out, reference.name, ImageFormat::png));
+      ASSERT_EQ(written.size(), stored.size()) << reference.name;
+      const double difference = cv::norm(written, stored, cv::NORM_L1);
+      if (seed == 5) {
+        EXPECT_EQ(difference, 0) << reference.name;
+      } else {
+        EXPECT_GT(difference, 0) << reference.name << ": another seed, other colours";
+      }
+    }
+  }
 }
 
 TEST(ObfuscateCli, FormatsListAndErrors) {
