@@ -15,6 +15,7 @@ find_package(OpenMP REQUIRED)
 find_package(BLAS REQUIRED)
 find_package(faiss REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(TESSERACT REQUIRED IMPORTED_TARGET tesseract lept)
@@ -33,5 +34,6 @@ target_link_libraries(obscura_deps INTERFACE
   $<IF:$<TARGET_EXISTS:zstd::libzstd_shared>,zstd::libzstd_shared,zstd::libzstd_static>
   faiss
   ${HDF5_C_LIBRARIES}
+  OpenSSL::Crypto
   PkgConfig::HTTPLIB
   PkgConfig::TESSERACT)

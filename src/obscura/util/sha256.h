@@ -3,12 +3,16 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 
+struct evp_md_ctx_st;  // OpenSSL's EVP_MD_CTX
+
 namespace obscura {
 
-// SHA-256 (FIPS 180-4), for checking model files and the integrity of cached data.
+// SHA-256 (FIPS 180-4, OpenSSL's implementation), for checking model files and the
+// integrity of cached data.
 class Sha256 {
  public:
   Sha256();
@@ -17,12 +21,10 @@ class Sha256 {
   std::array<uint8_t, 32> finish();
 
  private:
-  void compress(const uint8_t* block);
-
-  std::array<uint32_t, 8> state_;
-  std::array<uint8_t, 64> buffer_{};
-  uint64_t total_bytes_ = 0;
-  size_t buffered_ = 0;
+  struct Free {
+    void operator()(evp_md_ctx_st* context) const;
+  };
+  std::unique_ptr<evp_md_ctx_st, Free> context_;
 };
 
 std::string sha256_hex(std::string_view bytes);
