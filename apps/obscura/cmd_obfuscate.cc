@@ -16,7 +16,7 @@
 #include "obscura/obfuscation/batch_obfuscation.h"
 #include "obscura/obfuscation/border_repeatability.h"
 #include "obscura/obfuscation/contact_sheet.h"
-#include "obscura/obfuscation/label_render.h"
+#include "obscura/obfuscation/label_rendering.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"

@@ -38,14 +38,14 @@ TEST(LabelMapCodec, ZstdChecksumCatchesACorruptPayload) {
   for (size_t offset = 16; offset < blob.size(); offset += 5) {
     std::string corrupt = blob;
     corrupt[offset] ^= 0x01;
-    bool thrown = false;
+    bool detected_or_harmless = false;
     try {
       const cv::Mat back = decode_label_map(corrupt, "test");
-      thrown = cv::countNonZero(back != labels) == 0;  // an unchanged result is harmless
+      detected_or_harmless = cv::countNonZero(back != labels) == 0;  // an unchanged result is harmless
     } catch (const Error& e) {
-      thrown = std::string(e.what()).find("test: label map blob") == 0;
+      detected_or_harmless = std::string(e.what()).find("test: label map blob") == 0;
     }
-    EXPECT_TRUE(thrown) << "byte " << offset;
+    EXPECT_TRUE(detected_or_harmless) << "byte " << offset;
   }
 }
 

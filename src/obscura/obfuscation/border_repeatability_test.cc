@@ -6,8 +6,8 @@
 #include <opencv2/ximgproc.hpp>
 
 #include "obscura/io/image_codec.h"
-#include "obscura/obfuscation/label_map.h"
-#include "obscura/obfuscation/label_render.h"
+#include "obscura/obfuscation/connected_segments.h"
+#include "obscura/obfuscation/label_rendering.h"
 #include "obscura/obfuscation/segmenter.h"
 #include "obscura/testing/testing.h"
 

@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/error.h"
 
 namespace obscura {

@@ -8,7 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "obscura/obfuscation/label_map.h"
+#include "obscura/obfuscation/connected_segments.h"
 #include "obscura/util/error.h"
 
 namespace obscura {

@@ -11,7 +11,7 @@
 #include "obscura/eval/report.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/obfuscation/label_directory.h"
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/image_quality.h"
 #include "obscura/util/atomic_file.h"

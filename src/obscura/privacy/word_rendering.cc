@@ -6,7 +6,7 @@
 #include <opencv2/freetype.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/error.h"
 #include "obscura/util/random.h"
 

@@ -1,10 +1,10 @@
-#include "obscura/obfuscation/canny.h"
+#include "obscura/obfuscation/methods/canny.h"
 
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/obfuscation/canny_detector.h"
 #include "obscura/obfuscation/clahe.h"
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/error.h"
 
 namespace obscura {

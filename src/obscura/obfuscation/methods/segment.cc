@@ -1,9 +1,9 @@
 #include <memory>
 
 #include "obscura/detection/text_detector.h"
-#include "obscura/obfuscation/label_map.h"
-#include "obscura/obfuscation/label_render.h"
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/connected_segments.h"
+#include "obscura/obfuscation/label_rendering.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/random.h"
 #include "obscura/obfuscation/segmenter.h"
 #include "obscura/obfuscation/text_filter.h"

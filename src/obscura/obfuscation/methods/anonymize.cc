@@ -9,9 +9,9 @@
 #include "obscura/detection/object_detector.h"
 #include "obscura/detection/text_detector.h"
 #include "obscura/detection/tiled_detection.h"
-#include "obscura/obfuscation/ade20k.h"
+#include "obscura/obfuscation/ade20k_classes.h"
 #include "obscura/obfuscation/label_directory.h"
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/random.h"
 #include "obscura/util/error.h"
 

@@ -1,4 +1,4 @@
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 
 namespace obscura {
 namespace {

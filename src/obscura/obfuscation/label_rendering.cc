@@ -1,4 +1,4 @@
-#include "obscura/obfuscation/label_render.h"
+#include "obscura/obfuscation/label_rendering.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,9 +2,9 @@
 
 #include "obscura/detection/text_detector.h"
 #include "obscura/obfuscation/label_directory.h"
-#include "obscura/obfuscation/label_map.h"
-#include "obscura/obfuscation/label_render.h"
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/connected_segments.h"
+#include "obscura/obfuscation/label_rendering.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/random.h"
 #include "obscura/obfuscation/text_filter.h"
 #include "obscura/util/error.h"

@@ -1,4 +1,4 @@
-#include "obscura/obfuscation/ade20k.h"
+#include "obscura/obfuscation/ade20k_classes.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "obscura/obfuscation/label_map.h"
+#include "obscura/obfuscation/connected_segments.h"
 
 #include <numeric>
 #include <vector>

@@ -1,8 +1,8 @@
-#include "obscura/obfuscation/label_map.h"
+#include "obscura/obfuscation/connected_segments.h"
 
 #include <gtest/gtest.h>
 
-#include "obscura/obfuscation/label_render.h"
+#include "obscura/obfuscation/label_rendering.h"
 
 namespace obscura {
 namespace {

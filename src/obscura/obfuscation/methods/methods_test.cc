@@ -8,11 +8,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/io/image_codec.h"
-#include "obscura/obfuscation/blur.h"
-#include "obscura/obfuscation/label_map.h"
-#include "obscura/obfuscation/label_render.h"
+#include "obscura/obfuscation/methods/blur.h"
+#include "obscura/obfuscation/connected_segments.h"
+#include "obscura/obfuscation/label_rendering.h"
 #include "obscura/obfuscation/obfuscator.h"
-#include "obscura/obfuscation/pixelize.h"
+#include "obscura/obfuscation/methods/pixelize.h"
 #include "obscura/obfuscation/segmenter.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"

@@ -1,11 +1,11 @@
-#include "obscura/obfuscation/blur.h"
+#include "obscura/obfuscation/methods/blur.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/error.h"
 
 namespace obscura {

@@ -8,7 +8,7 @@
 
 #include "obscura/detection/letterbox.h"
 #include "obscura/detection/net_pool.h"
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"

@@ -1,11 +1,11 @@
-#include "obscura/obfuscation/pixelize.h"
+#include "obscura/obfuscation/methods/pixelize.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
