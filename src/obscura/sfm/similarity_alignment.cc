@@ -5,10 +5,11 @@
 #include <limits>
 #include <map>
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include "obscura/estimators/lo_ransac.h"
 #include "obscura/util/error.h"
-#include "obscura/util/random.h"
 
 namespace obscura {
 namespace {
@@ -22,27 +23,69 @@ double median(std::vector<double> values) {
   return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + mid));
 }
 
-struct Score {
-  int inliers = 0;
-  double cost = std::numeric_limits<double>::infinity();
-  bool better_than(const Score& other) const {
-    return inliers > other.inliers || (inliers == other.inliers && cost < other.cost);
+// Minimal samples of three point pairs, MSAC-scored by aligned distance; the local
+// optimisation is the closed-form least-squares fit on the inliers.
+class SimilarityProblem {
+ public:
+  using Model = Similarity3d;
+  struct Sample {
+    int indices[3];
+  };
+
+  SimilarityProblem(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
+                    double threshold)
+      : source_(source), target_(target), threshold2_(threshold * threshold) {}
+
+  int sample_size() const { return 3; }
+  int num_data() const { return static_cast<int>(source_.size()); }
+  bool ordered_by_score() const { return false; }
+
+  bool draw_sample(RansacSampler& sampler, Sample* sample) {
+    sampler.draw(num_data(), 3, sample->indices);
+    return true;
   }
+
+  void generate(const Sample& sample, std::vector<Model>* models) const {
+    std::vector<Eigen::Vector3d> source(3), target(3);
+    for (int k = 0; k < 3; ++k) {
+      source[k] = source_[sample.indices[k]];
+      target[k] = target_[sample.indices[k]];
+    }
+    Similarity3d similarity;
+    if (umeyama_similarity(source, target, &similarity)) models->push_back(similarity);
+  }
+
+  double squared_error(const Similarity3d& similarity, int i) const {
+    return (target_[i] - similarity * source_[i]).squaredNorm();
+  }
+
+  RansacScore score(const Similarity3d& similarity, double bound) const {
+    MsacScore score(threshold2_, bound);
+    for (int i = 0; i < num_data(); ++i) {
+      if (!score.add(squared_error(similarity, i))) break;
+    }
+    return score.result();
+  }
+
+  // The least-squares fit is closed-form, so there are no iterations to count.
+  Similarity3d refine(const Similarity3d& similarity, int /*iterations*/) const {
+    std::vector<Eigen::Vector3d> source, target;
+    for (int i = 0; i < num_data(); ++i) {
+      if (squared_error(similarity, i) >= threshold2_) continue;
+      source.push_back(source_[i]);
+      target.push_back(target_[i]);
+    }
+    Similarity3d refit;
+    return umeyama_similarity(source, target, &refit) ? refit : similarity;
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d>& source_;
+  const std::vector<Eigen::Vector3d>& target_;
+  double threshold2_;
 };
 
-Score score(const Similarity3d& transform, const std::vector<Eigen::Vector3d>& source,
-            const std::vector<Eigen::Vector3d>& target, double threshold2, std::vector<char>* mask) {
-  Score result{0, 0};
-  if (mask) mask->assign(source.size(), 0);
-  for (size_t i = 0; i < source.size(); ++i) {
-    const double e2 = (target[i] - transform * source[i]).squaredNorm();
-    if (!(e2 < threshold2)) continue;
-    ++result.inliers;
-    result.cost += e2;
-    if (mask) (*mask)[i] = 1;
-  }
-  return result;
-}
+static_assert(RansacProblem<SimilarityProblem>);
 
 }  // namespace
 
@@ -61,35 +104,25 @@ bool umeyama_similarity(const std::vector<Eigen::Vector3d>& source, const std::v
                         Similarity3d* similarity) {
   const size_t n = source.size();
   if (n < 3 || target.size() != n) return false;
-  Eigen::Vector3d mean_source = Eigen::Vector3d::Zero(), mean_target = Eigen::Vector3d::Zero();
+  Eigen::Matrix3Xd from(3, n), to(3, n);
   for (size_t i = 0; i < n; ++i) {
-    mean_source += source[i];
-    mean_target += target[i];
+    from.col(static_cast<Eigen::Index>(i)) = source[i];
+    to.col(static_cast<Eigen::Index>(i)) = target[i];
   }
-  mean_source /= static_cast<double>(n);
-  mean_target /= static_cast<double>(n);
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  double variance_source = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d s = source[i] - mean_source;
-    covariance += (target[i] - mean_target) * s.transpose();
-    variance_source += s.squaredNorm();
-  }
-  covariance /= static_cast<double>(n);
-  variance_source /= static_cast<double>(n);
-  if (!(variance_source > 0) || !covariance.allFinite()) return false;
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d singular = svd.singularValues();
   // Collinear points leave the rotation about their line free.
-  if (!(singular[1] > 1e-12 * singular[0])) return false;
-  Eigen::Vector3d signs(1, 1, 1);
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) signs[2] = -1;
-  const Eigen::Matrix3d R = svd.matrixU() * signs.asDiagonal() * svd.matrixV().transpose();
-  similarity->scale = singular.dot(signs) / variance_source;
-  if (!(similarity->scale > 0)) return false;
-  similarity->rotation = Eigen::Quaterniond(R).normalized();
-  similarity->translation = mean_target - similarity->scale * (R * mean_source);
-  return similarity->translation.allFinite();
+  for (const Eigen::Matrix3Xd* points : {&from, &to}) {
+    const Eigen::Matrix3Xd centred = points->colwise() - points->rowwise().mean();
+    const Eigen::Vector3d spread = Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues();
+    if (!(spread[1] > 1e-6 * spread[0])) return false;
+  }
+  const Eigen::Matrix4d transform = Eigen::umeyama(from, to, /*with_scaling=*/true);
+  const Eigen::Matrix3d scaled_rotation = transform.topLeftCorner<3, 3>();
+  const double scale = std::cbrt(scaled_rotation.determinant());
+  if (!transform.allFinite() || !(scale > 0)) return false;
+  similarity->scale = scale;
+  similarity->rotation = Eigen::Quaterniond(Eigen::Matrix3d(scaled_rotation / scale)).normalized();
+  similarity->translation = transform.topRightCorner<3, 1>();
+  return true;
 }
 
 void SimilarityAlignmentOptions::check() const {
@@ -121,56 +154,21 @@ SimilarityAlignment align_points(const std::vector<Eigen::Vector3d>& source,
   }
   const double threshold2 = result.threshold * result.threshold;
 
-  Random random(options.seed);
-  Score best;
-  Similarity3d best_transform;
-  bool found = false;
-  std::vector<Eigen::Vector3d> sample_source(3), sample_target(3);
-  for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    int picks[3];
-    for (int k = 0; k < 3; ++k) {
-      bool repeated;
-      do {
-        picks[k] = static_cast<int>(random.uniform_index(static_cast<uint32_t>(n)));
-        repeated = false;
-        for (int j = 0; j < k; ++j) repeated = repeated || picks[j] == picks[k];
-      } while (repeated);
-      sample_source[k] = source[picks[k]];
-      sample_target[k] = target[picks[k]];
-    }
-    Similarity3d candidate;
-    if (!umeyama_similarity(sample_source, sample_target, &candidate)) continue;
-    const Score candidate_score = score(candidate, source, target, threshold2, nullptr);
-    if (!found || candidate_score.better_than(best)) {
-      best = candidate_score;
-      best_transform = candidate;
-      found = true;
-    }
+  RansacOptions ransac;
+  ransac.max_error = result.threshold;
+  ransac.max_iterations = options.iterations;
+  ransac.min_iterations = std::min(ransac.min_iterations, options.iterations);
+  ransac.seed = options.seed;
+  ransac.use_prosac = false;
+  SimilarityProblem problem(source, target, result.threshold);
+  const RansacResult<Similarity3d> fit = run_lo_ransac(problem, ransac);
+  if (!fit.success) fail("similarity alignment: every sample of three cameras is degenerate (cameras on one line?)");
+  result.transform = fit.model;
+  result.inliers.assign(source.size(), 0);
+  for (int i = 0; i < n; ++i) {
+    result.inliers[i] = problem.squared_error(fit.model, i) < result.threshold * result.threshold;
+    result.num_inliers += result.inliers[i];
   }
-  if (!found) fail("similarity alignment: every sample of three cameras is degenerate (cameras on one line?)");
-
-  // Refit on the inliers while that gains inliers (or lowers their cost at equal count).
-  std::vector<char> mask;
-  score(best_transform, source, target, threshold2, &mask);
-  for (int round = 0; round < 10; ++round) {
-    std::vector<Eigen::Vector3d> inlier_source, inlier_target;
-    for (int i = 0; i < n; ++i) {
-      if (!mask[i]) continue;
-      inlier_source.push_back(source[i]);
-      inlier_target.push_back(target[i]);
-    }
-    Similarity3d refit;
-    if (!umeyama_similarity(inlier_source, inlier_target, &refit)) break;
-    std::vector<char> refit_mask;
-    const Score refit_score = score(refit, source, target, threshold2, &refit_mask);
-    if (!refit_score.better_than(best)) break;
-    best = refit_score;
-    best_transform = refit;
-    mask = std::move(refit_mask);
-  }
-  result.transform = best_transform;
-  result.inliers = std::move(mask);
-  result.num_inliers = best.inliers;
   return result;
 }
 

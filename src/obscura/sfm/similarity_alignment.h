@@ -27,7 +27,8 @@ struct Similarity3d {
   nlohmann::json to_json() const;
 };
 
-// The least-squares similarity taking `source` onto `target` (Umeyama, PAMI 1991):
+// The least-squares similarity taking `source` onto `target` (Umeyama, PAMI 1991;
+// Eigen::umeyama):
 // minimises Σ |target_i - (s R source_i + t)|². Needs three points not on one line;
 // returns false for degenerate input.
 bool umeyama_similarity(const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target,
@@ -39,7 +40,7 @@ struct SimilarityAlignmentOptions {
   // target points from their centroid, so the default carries over to any scene scale.
   double max_error = 0;
   double relative_threshold = 0.05;
-  int iterations = 2000;  // RANSAC samples of three pairs
+  int iterations = 2000;  // at most this many RANSAC samples of three pairs
   uint64_t seed = 0;
   void check() const;
 };
@@ -51,9 +52,8 @@ struct SimilarityAlignment {
   double threshold = 0;       // the inlier threshold used, target units
 };
 
-// Robust similarity on point pairs: RANSAC over minimal samples of three pairs scored by
-// inlier count (ties by the sum of squared inlier errors), then Umeyama on the inliers,
-// repeated while the inlier set grows. Throws with a reason for fewer than three pairs
+// Robust similarity on point pairs: LO-RANSAC (estimators/lo_ransac.h) over minimal
+// samples of three pairs, MSAC-scored, locally optimised by Umeyama on the inliers. Throws with a reason for fewer than three pairs
 // or when no sample is non-degenerate.
 SimilarityAlignment align_points(const std::vector<Eigen::Vector3d>& source,
                                  const std::vector<Eigen::Vector3d>& target, const SimilarityAlignmentOptions& options);
