@@ -1,11 +1,10 @@
 // obscura match: extract and match local features between two images and draw them.
-#include <chrono>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
 #include "obscura/features/draw_matches.h"
@@ -13,10 +12,11 @@
 #include "obscura/features/extractor.h"
 #include "obscura/features/matcher.h"
 #include "obscura/io/colmap_model.h"
+#include "obscura/io/image_codec.h"
 #include "obscura/obfuscation/obfuscator.h"
-#include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
+#include "obscura/util/stopwatch.h"
 
 namespace obscura::cli {
 namespace {
@@ -37,11 +37,18 @@ struct MatchArguments {
   uint64_t seed = 0;
 };
 
-cv::Mat read_image(const std::string& path) {
+cv::Mat read_input(const std::string& path) {
   if (!fs::is_regular_file(path)) fail("{}: no such image file", path);
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-  if (image.empty()) fail("{}: not an image OpenCV can read", path);
-  return image;
+  return read_image(path);
+}
+
+// The visualisation's format, from the --out file name.
+ImageFormat output_format(const std::string& out) {
+  std::string extension = fs::path(out).extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension == ".jpg" || extension == ".jpeg") return ImageFormat::jpg;
+  if (extension == ".png") return ImageFormat::png;
+  fail("--out {}: give a file name ending in .jpg, .jpeg or .png", out);
 }
 
 const ColmapImage& find_in_model(const ColmapModel& model, const std::string& model_dir,
@@ -54,21 +61,16 @@ const ColmapImage& find_in_model(const ColmapModel& model, const std::string& mo
   fail("{}: the model has no image named {}", model_dir, name);
 }
 
-double milliseconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
-
 void run(const MatchArguments& args, const GlobalOptions& global) {
   if (args.threshold <= 0) fail("--threshold must be > 0, got {}", args.threshold);
-  const std::string extension = fs::path(args.out).extension().string();
-  if (extension.empty()) fail("--out {}: give a file name with an image extension (.jpg, .png)", args.out);
+  const ImageFormat format = output_format(args.out);
 
   const auto extractor = make_extractor(args.extractor, Params::parse(args.extractor_params, "--set"),
                                         models_dir(global.models_dir));
   const MatcherOptions options = MatcherOptions::from_params(
       Params::parse(args.matcher_params, "--match"), MatcherOptions::for_extractor(args.extractor));
-  cv::Mat image_a = read_image(args.image_a);
-  cv::Mat image_b = read_image(args.image_b);
+  cv::Mat image_a = read_input(args.image_a);
+  cv::Mat image_b = read_input(args.image_b);
   const fs::path models = models_dir(global.models_dir);
   const std::string scheme_a = args.obfuscation.empty() ? "original" : args.obfuscation;
   const std::string scheme_b = args.obfuscation_b.empty() ? scheme_a : args.obfuscation_b;
@@ -81,13 +83,12 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
   image_a = obfuscate(scheme_a, image_a, args.image_a);
   image_b = obfuscate(scheme_b, image_b, args.image_b);
 
-  auto start = std::chrono::steady_clock::now();
+  Stopwatch stopwatch;
   const Features features_a = extractor->extract(image_a);
   const Features features_b = extractor->extract(image_b);
-  const double extract_ms = milliseconds_since(start) / 2;
-  start = std::chrono::steady_clock::now();
+  const double extract_ms = stopwatch.lap_ms() / 2;
   const std::vector<Match> matches = match_features(features_a, features_b, options);
-  const double match_ms = milliseconds_since(start);
+  const double match_ms = stopwatch.lap_ms();
 
   std::vector<MatchVerdict> verdicts;
   int consistent = 0;
@@ -104,15 +105,7 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
   }
 
   const cv::Mat canvas = draw_matches(image_a, features_a, image_b, features_b, matches, verdicts);
-  std::vector<uchar> encoded;
-  bool ok = false;
-  try {
-    ok = cv::imencode(extension, canvas, encoded);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) fail("--out {}: OpenCV cannot write '{}' images", args.out, extension);
-  write_file_atomic(args.out, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
+  write_image(args.out, canvas, format);
 
   if (args.json) {
     nlohmann::json report = {{"image_a", args.image_a},

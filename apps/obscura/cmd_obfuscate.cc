@@ -1,7 +1,6 @@
 // obscura obfuscate: every obfuscation scheme of the paper over a batch of images.
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -21,6 +20,7 @@
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
+#include "obscura/util/stopwatch.h"
 #include "progress.h"
 
 namespace obscura::cli {
@@ -105,11 +105,11 @@ void run_batch(const ObfuscateOptions& options, const GlobalOptions& global) {
       make_obfuscator({options.method, Params::parse(options.settings)}, batch.models_dir);
 
   Progress progress("obfuscate", images.size(), global.quiet);
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   const std::vector<WrittenImage> written_images =
       obfuscate_to_folder(*obfuscator, images, output, batch, [&](size_t done, size_t) { progress.update(done); });
   progress.finish();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = stopwatch.total_seconds();
 
   size_t written = 0, total_bytes = 0;
   std::map<std::string, size_t> formats;

@@ -1,7 +1,6 @@
 // obscura privacy-report: how much each obfuscation leaks to OCR, detectors and inversion.
-
 #include <algorithm>
-#include <chrono>
+
 #include <cstdio>
 #include <filesystem>
 #include <thread>
@@ -16,6 +15,7 @@
 #include "obscura/privacy/privacy_report.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
+#include "obscura/util/stopwatch.h"
 #include "progress.h"
 
 namespace obscura::cli {
@@ -80,11 +80,11 @@ void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
   options.check();
 
   Progress progress("privacy", inputs.size() * options.schemes.size(), global.quiet);
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   const PrivacyReport report = measure_privacy(inputs, options, [&](size_t done, size_t) { progress.update(done); });
   progress.finish();
   write_privacy_report(report, out);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = stopwatch.total_seconds();
 
   nlohmann::json methods = nlohmann::json::array();
   for (size_t s = 0; s < report.schemes.size(); ++s) {

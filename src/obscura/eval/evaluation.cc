@@ -5,11 +5,9 @@
 #include <mutex>
 #include <set>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "obscura/eval/bandwidth.h"
 #include "obscura/eval/retrieval_accuracy.h"
+#include "obscura/features/draw_matches.h"
 #include "obscura/features/extractor.h"
 #include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
@@ -40,38 +38,17 @@ std::vector<std::string> read_query_list(const fs::path& file) {
   return names;
 }
 
-cv::Mat to_colour(const cv::Mat& image) {
-  cv::Mat colour;
-  if (image.channels() == 1) {
-    cv::cvtColor(image, colour, cv::COLOR_GRAY2BGR);
-  } else {
-    colour = image.clone();
-  }
-  return colour;
-}
-
-// The obfuscated query beside a reference, inlier matches drawn, scaled to `width`.
-std::string draw_matches(const cv::Mat& query, const cv::Mat& reference, const ReferenceOutcome& outcome, int width) {
-  const cv::Mat left = to_colour(query), right = to_colour(reference);
-  const int height = std::max(left.rows, right.rows);
-  cv::Mat canvas(height, left.cols + right.cols, CV_8UC3, cv::Scalar(255, 255, 255));
-  left.copyTo(canvas(cv::Rect(0, 0, left.cols, left.rows)));
-  right.copyTo(canvas(cv::Rect(left.cols, 0, right.cols, right.rows)));
+// The obfuscated query beside a reference, at most 150 of the pose's inlier matches
+// drawn, as a JPEG at most `width` pixels wide.
+std::string draw_inlier_matches(const cv::Mat& query, const cv::Mat& reference, const ReferenceOutcome& outcome,
+                                int width) {
   const size_t step = std::max<size_t>(1, outcome.inlier_matches.size() / 150);
-  const int thickness = std::max(1, canvas.cols / 1200);
-  for (size_t i = 0; i < outcome.inlier_matches.size(); i += step) {
-    const auto& [q, r] = outcome.inlier_matches[i];
-    // Pixels are in COLMAP's convention; OpenCV draws at integer pixel centres.
-    const cv::Point2d a(q.x() - 0.5, q.y() - 0.5), b(r.x() - 0.5 + left.cols, r.y() - 0.5);
-    cv::line(canvas, a, b, cv::Scalar(40, 180, 40), thickness, cv::LINE_AA);
-    cv::circle(canvas, a, 2 * thickness + 1, cv::Scalar(0, 120, 255), thickness, cv::LINE_AA);
-    cv::circle(canvas, b, 2 * thickness + 1, cv::Scalar(0, 120, 255), thickness, cv::LINE_AA);
-  }
-  cv::Mat scaled;
-  cv::resize(canvas, scaled, cv::Size(width, canvas.rows * width / canvas.cols), 0, 0, cv::INTER_AREA);
-  std::vector<uchar> jpeg;
-  cv::imencode(".jpg", scaled, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80});
-  return std::string(jpeg.begin(), jpeg.end());
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> drawn;
+  for (size_t i = 0; i < outcome.inlier_matches.size(); i += step) drawn.push_back(outcome.inlier_matches[i]);
+  const std::vector<MatchVerdict> inliers(drawn.size(), MatchVerdict::kCorrect);
+  EncodeOptions encode;
+  encode.jpeg_quality = 80;
+  return encode_image(draw_matched_points(query, reference, drawn, inliers, width), ImageFormat::jpg, encode);
 }
 
 // A map built from another model (ground truth instead of SfM, say) with the same images
@@ -303,7 +280,7 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
       const cv::Mat reference_image = decode_image(reference->image, {}, reference->name);
       figures.push_back({fmt::format("{}: obfuscated query (left) and reference {} (right), {} of {} matches inliers",
                                      selected[i], best->name, best->inliers, best->matches),
-                         draw_matches(result.obfuscated_query, reference_image, *best, 1200)});
+                         draw_inlier_matches(result.obfuscated_query, reference_image, *best, 1200)});
     }
   }
   write_evaluation(out_dir, output);

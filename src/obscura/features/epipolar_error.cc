@@ -64,7 +64,7 @@ std::vector<double> EpipolarError::match_distances(const Features& features1,
   for (const Match& m : matches) {
     const Keypoint& a = features1.keypoints[m.query];
     const Keypoint& b = features2.keypoints[m.reference];
-    const std::optional<double> d = sampson_distance({a.x, a.y}, {b.x, b.y});
+    const std::optional<double> d = sampson_distance(a.position(), b.position());
     distances.push_back(d ? *d : std::numeric_limits<double>::infinity());
   }
   return distances;

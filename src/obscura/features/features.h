@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 namespace obscura {
@@ -17,6 +18,7 @@ struct Keypoint {
   float score = 0;        // detector response; higher = stronger
 
   bool operator==(const Keypoint& other) const = default;
+  Eigen::Vector2d position() const { return {x, y}; }
 };
 
 // The local features of one image.

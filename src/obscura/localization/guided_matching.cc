@@ -19,7 +19,7 @@ std::vector<std::optional<Eigen::Vector3d>> bearings(const Features& features, c
   std::vector<std::optional<Eigen::Vector3d>> result;
   result.reserve(features.size());
   for (const Keypoint& keypoint : features.keypoints) {
-    const auto normalized = camera.pixel_to_normalized(Eigen::Vector2d(keypoint.x, keypoint.y));
+    const auto normalized = camera.pixel_to_normalized(keypoint.position());
     result.push_back(normalized ? std::optional<Eigen::Vector3d>(normalized->homogeneous()) : std::nullopt);
   }
   return result;

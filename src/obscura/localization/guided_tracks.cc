@@ -22,7 +22,7 @@ std::vector<QueryObservation> match_tracks_along_epipolar_lines(const Features& 
     for (const Match& match : matches) {
       const Keypoint& q = query.keypoints[match.query];
       const Keypoint& k = reference.features->keypoints[match.reference];
-      observations.push_back({static_cast<int>(r), Eigen::Vector2d(q.x, q.y), Eigen::Vector2d(k.x, k.y), match.query,
+      observations.push_back({static_cast<int>(r), q.position(), k.position(), match.query,
                               match.confidence});
     }
   }
