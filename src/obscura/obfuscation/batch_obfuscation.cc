@@ -48,6 +48,8 @@ std::string failure_message(const ImageFile& input) {
     return fmt::format("{}: OpenCV error: {}", input.path.string(), e.err);
   } catch (const std::exception& e) {
     return fmt::format("{}: {}", input.path.string(), e.what());
+  } catch (...) {
+    return fmt::format("{}: unknown error", input.path.string());
   }
 }
 
