@@ -1,5 +1,5 @@
-// `obscura localize`, `obscura client` and `obscura serve` run as a user would, against
-// a server on a free loopback port (small fountain-P11 map, canny).
+// `obscura localize`, `obscura client` and `obscura serve` run as a user would: `serve`
+// on a free loopback port with the small fountain-P11 map (canny).
 
 #include <signal.h>
 #include <spawn.h>
@@ -8,14 +8,16 @@
 
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_test_support.h"
+#include "obscura/geometry/rigid3d.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/service/client.h"
-#include "obscura/service/server.h"
+#include "obscura/service/request_parsing.h"
 #include "obscura/testing/loopback_http.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/small_maps.h"
@@ -33,36 +35,67 @@ const std::string kApiKey = "test-key-0123456789abcdef";
 
 bool same_pose(const nlohmann::json& a, const nlohmann::json& b) { return a["qvec"] == b["qvec"] && a["tvec"] == b["tvec"]; }
 
+// `obscura serve` started as a user would, on a free port.
+struct ServeProcess {
+  pid_t pid = 0;
+  int port = 0;
+};
+
+ServeProcess start_serve(const fs::path& map, const std::vector<std::string>& options) {
+  int out[2];
+  if (pipe(out) != 0) return {};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addclose(&actions, out[0]);
+  const std::string cli = testing::cli_path().string();
+  std::vector<std::string> argv_strings = {cli, "--quiet", "--models-dir", testing::shared_models_dir().string(),
+                                           "serve", "--map", map.string(), "--port", "0"};
+  argv_strings.insert(argv_strings.end(), options.begin(), options.end());
+  std::vector<char*> argv;
+  for (std::string& argument : argv_strings) argv.push_back(argument.data());
+  argv.push_back(nullptr);
+  ServeProcess serve;
+  const int spawned = posix_spawn(&serve.pid, cli.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(out[1]);
+  // The first line: "obscura serve: listening on http://127.0.0.1:PORT (...)".
+  std::string line;
+  char c = 0;
+  while (spawned == 0 && read(out[0], &c, 1) == 1 && c != '\n') line += c;
+  close(out[0]);
+  const size_t colon = line.rfind(':', line.find(" ("));
+  if (spawned != 0 || colon == std::string::npos) return {};
+  serve.port = std::stoi(line.substr(colon + 1));
+  return serve;
+}
+
+// SIGTERM, then the exit status (-1 when it did not exit normally).
+int stop_serve(const ServeProcess& serve) {
+  if (serve.pid <= 0 || kill(serve.pid, SIGTERM) != 0) return -1;
+  int status = 0;
+  if (waitpid(serve.pid, &status, 0) != serve.pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
 class ServeCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (testing::shared_data_dir().empty() || testing::shared_models_dir().empty()) return;
     map_ = testing::small_fountain().map("canny");
-    ServerOptions options;
-    options.port = 0;
-    options.threads = 2;
-    options.queue_capacity = 8;
-    options.api_key = kApiKey;
-    options.limits.read_timeout_s = 3;
-    server_ = new LocalizationServer(map_, {testing::shared_models_dir(), std::nullopt}, options);
-    port_ = server_->bind();
-    thread_ = new std::thread([] { server_->serve(); });
+    key_file_ = testing::temp_dir("serve_cli") / "key.txt";
+    write_file_atomic(key_file_, kApiKey + "\n");
+    server_ = start_serve(map_, {"--threads", "2", "--api-key-file", key_file_.string()});
   }
-  static void TearDownTestSuite() {
-    if (!server_) return;
-    server_->stop();
-    thread_->join();
-    delete thread_;
-    delete server_;
-    server_ = nullptr;
-  }
+  static void TearDownTestSuite() { stop_serve(server_); }
 
   void SetUp() override {
     OBSCURA_REQUIRE_DATA();
     OBSCURA_REQUIRE_MODELS();
+    ASSERT_GT(server_.port, 0) << "obscura serve did not start";
   }
 
-  static std::string url() { return "http://127.0.0.1:" + std::to_string(port_); }
+  static std::string url() { return "http://127.0.0.1:" + std::to_string(server_.port); }
   static ServiceClient client() {
     ClientOptions options;
     options.api_key = kApiKey;
@@ -79,15 +112,11 @@ class ServeCliTest : public ::testing::Test {
     return encoder.encode(read_image(scene().image(name)), name, 0);
   }
 
-  static fs::path map_;
-  static LocalizationServer* server_;
-  static std::thread* thread_;
-  static int port_;
+  static fs::path map_, key_file_;
+  static ServeProcess server_;
 };
-fs::path ServeCliTest::map_;
-LocalizationServer* ServeCliTest::server_ = nullptr;
-std::thread* ServeCliTest::thread_ = nullptr;
-int ServeCliTest::port_ = 0;
+fs::path ServeCliTest::map_, ServeCliTest::key_file_;
+ServeProcess ServeCliTest::server_;
 
 TEST_F(ServeCliTest, LocalizeGivesTheServicesPoseForTheSameSeed) {
   const std::string name = "0005.jpg";
@@ -112,8 +141,6 @@ TEST_F(ServeCliTest, LocalizeGivesTheServicesPoseForTheSameSeed) {
 }
 
 TEST_F(ServeCliTest, ClientPrintsThePoseOfLocalizeAndBenchReports) {
-  const fs::path key_file = testing::temp_dir("service_cli") / "key.txt";
-  write_file_atomic(key_file, kApiKey + "\n");
   const std::string name = "0005.jpg";
   const std::string common = testing::shell_quote(testing::cli_path()) + " --quiet --models-dir " +
                              testing::shell_quote(testing::shared_models_dir());
@@ -124,7 +151,7 @@ TEST_F(ServeCliTest, ClientPrintsThePoseOfLocalizeAndBenchReports) {
   ASSERT_EQ(local.exit_code, 0) << local.output;
   auto client = [&](const std::string& subcommand) {
     return common + " client " + subcommand + " --server " + url() + " --api-key-file " +
-           testing::shell_quote(key_file) + query;
+           testing::shell_quote(key_file_) + query;
   };
   const testing::CommandResult remote = testing::run_command(client("localize"));
   ASSERT_EQ(remote.exit_code, 0) << remote.output;
@@ -146,30 +173,9 @@ TEST_F(ServeCliTest, ClientPrintsThePoseOfLocalizeAndBenchReports) {
 }
 
 TEST_F(ServeCliTest, SigtermFinishesTheRequestInFlightAndExitsZero) {
-  int out[2];
-  ASSERT_EQ(pipe(out), 0);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, out[0]);
-  const std::string cli = testing::cli_path().string(), models = testing::shared_models_dir().string(),
-                    map = map_.string();
-  std::vector<std::string> argv_strings = {cli, "--quiet", "--models-dir", models, "serve", "--map", map, "--port", "0"};
-  std::vector<char*> argv;
-  for (std::string& s : argv_strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, cli.c_str(), &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  close(out[1]);
-  std::string line;
-  char c = 0;
-  while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
-  close(out[0]);
-  const size_t colon = line.rfind(':', line.find(" ("));
-  ASSERT_NE(colon, std::string::npos) << "unexpected first line: " << line;
-  const int port = std::stoi(line.substr(colon + 1));
-
+  const ServeProcess serve = start_serve(map_, {});
+  ASSERT_GT(serve.port, 0);
+  const int port = serve.port;
   const std::string boundary = "b0undary";
   const std::string name = "0005.jpg";
   const EncodedQuery query = encoded(name);
@@ -184,16 +190,13 @@ TEST_F(ServeCliTest, SigtermFinishesTheRequestInFlightAndExitsZero) {
   ASSERT_TRUE(connection.connected());
   connection.send(request.substr(0, request.size() / 2));
   std::this_thread::sleep_for(200ms);
-  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  std::thread stopping([&] { EXPECT_EQ(stop_serve(serve), 0); });
   std::this_thread::sleep_for(200ms);
   connection.send(request.substr(request.size() / 2));
   const std::string response = connection.receive_all();
   EXPECT_EQ(testing::status_of(response), 200) << response.substr(0, 400);
   EXPECT_NE(response.find("\"localized\":true"), std::string::npos) << response.substr(0, 400);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  EXPECT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  stopping.join();
   // Stopped: nothing listens any more.
   EXPECT_FALSE(testing::RawConnection(port).connected());
 }
