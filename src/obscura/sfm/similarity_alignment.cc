@@ -166,7 +166,7 @@ SimilarityAlignment align_points(const std::vector<Eigen::Vector3d>& source,
   result.transform = fit.model;
   result.inliers.assign(source.size(), 0);
   for (int i = 0; i < n; ++i) {
-    result.inliers[i] = problem.squared_error(fit.model, i) < result.threshold * result.threshold;
+    result.inliers[i] = problem.squared_error(fit.model, i) < threshold2;
     result.num_inliers += result.inliers[i];
   }
   return result;
