@@ -157,7 +157,7 @@ void run_repeatability(const ObfuscateOptions& options, const GlobalOptions& glo
   const ObfuscationScheme scheme{options.method, Params::parse(options.settings)};
   const fs::path models = models_dir(global.models_dir);
   const std::unique_ptr<Obfuscator> obfuscator = make_obfuscator(scheme, models);
-  const std::vector<InputImage> images = collect_inputs(options.inputs);
+  const std::vector<ImageFile> images = collect_inputs(options.inputs);
   if (images.size() < 2) fail("--repeatability needs at least two images (consecutive ones are paired)");
   RepeatabilityOptions repeatability;
   repeatability.seed = options.seed;
