@@ -112,7 +112,7 @@ TEST(ObfuscateCli, AFileAsOutputFolderFailsWithAReason) {
   const fs::path dir = testing::temp_dir("obfuscate_cli_out_file");
   write_image(dir / "a.png", cv::Mat(32, 32, CV_8UC1, cv::Scalar(128)), ImageFormat::png);
   write_file_atomic(dir / "file.txt", "not a folder\n");
-  for (const std::string flag : {"-o " + (dir / "file.txt").string(),
+  for (const std::string& flag : {"-o " + (dir / "file.txt").string(),
                                  "-o " + (dir / "out").string() + " --labels-out " + (dir / "file.txt").string()}) {
     const CliRun run = run_cli("-q obfuscate -m blur " + (dir / "a.png").string() + " " + flag, dir);
     EXPECT_EQ(run.code, 1) << flag;
