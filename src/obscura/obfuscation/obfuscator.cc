@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
@@ -70,12 +70,6 @@ std::unique_ptr<Obfuscator> make_obfuscator(const ObfuscationScheme& scheme,
                                             const std::filesystem::path& models_dir) {
   const MethodDefinition& method = find_method(scheme.method);
   return method.create({scheme.method, method.resolve(scheme.params)}, models_dir);
-}
-
-uint64_t image_seed(const ObfuscationContext& context) {
-  uint64_t hash = 0xcbf29ce484222325ULL;  // FNV-1a
-  for (const unsigned char ch : context.image_name) hash = (hash ^ ch) * 0x100000001b3ULL;
-  return context.seed ^ hash;
 }
 
 cv::Mat to_bgr(const cv::Mat& image) {

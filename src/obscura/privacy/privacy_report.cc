@@ -11,12 +11,14 @@
 #include "obscura/eval/report.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/image_files.h"
-#include "obscura/obfuscation/method.h"
+#include "obscura/obfuscation/label_directory.h"
+#include "obscura/obfuscation/methods/method.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/image_quality.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/parallel.h"
+#include "obscura/util/random.h"
 
 namespace obscura {
 namespace {
@@ -249,15 +251,11 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
     try {
       const ObfuscationContext context{options.models_dir, options.seed, input.name};
       const cv::Mat image = downscaled(to_bgr(read_image(input.path)), options.max_side);
-      const RenderedText worded = render_words(image, options.words, image_seed(context));
+      const RenderedText worded = render_words(image, options.words, image_seed(options.seed, input.name));
       if (label_source) {
         const ObfuscatedImage segments = label_source->apply(worded.image, context);
-        cv::Mat labels16;
-        segments.labels.convertTo(labels16, CV_16U);
         fs::path target = options.generated_labels_dir / input.name;
-        target.replace_extension(".png");
-        fs::create_directories(target.parent_path());
-        write_image(target, labels16, ImageFormat::png);
+        write_label_png(target.replace_extension(".png"), segments.labels);
       }
       const std::vector<Detection> original_objects = detector.detect(worded.image);
       for (size_t s = 0; s < report.schemes.size(); ++s) {

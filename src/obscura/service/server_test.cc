@@ -1,15 +1,13 @@
 // The service end to end on a small fountain-P11 map: a server on a free loopback port,
-// the client library and CLI against it, every documented refusal, overload, SIGTERM.
+// the client library against it, every documented refusal, overload. The CLI against it
+// (client, serve, SIGTERM) is in apps/obscura/cmd_serve_test.cc.
 
 #include "obscura/service/server.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -22,13 +20,11 @@
 
 #include "obscura/io/image_codec.h"
 #include "obscura/service/client.h"
-#include "obscura/testing/process.h"
+#include "obscura/testing/loopback_http.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"
 #include "obscura/testing/tls_certificates.h"
 #include "obscura/util/atomic_file.h"
-
-extern char** environ;
 
 namespace obscura {
 namespace {
@@ -37,58 +33,14 @@ using namespace std::chrono_literals;
 
 const std::string kApiKey = "test-key-0123456789abcdef";
 
-// A plain TCP connection to the loopback server, for requests no HTTP client would send
-// (truncated bodies, bodies sent in pieces).
-class RawConnection {
- public:
-  explicit RawConnection(int port) {
-    socket_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<uint16_t>(port));
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(socket_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0;
-    // Every test is bounded in time: a server that never answers fails the test.
-    const timeval limit{20, 0};
-    ::setsockopt(socket_, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof(limit));
-  }
-  ~RawConnection() { ::close(socket_); }
-  bool connected() const { return connected_; }
-  void send(std::string_view bytes) {
-    while (!bytes.empty()) {
-      const ssize_t sent = ::send(socket_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
-      if (sent <= 0) return;
-      bytes.remove_prefix(static_cast<size_t>(sent));
-    }
-  }
-  // Whether the server has sent something (or closed) yet.
-  bool answered() const {
-    pollfd entry{socket_, POLLIN, 0};
-    return ::poll(&entry, 1, 0) > 0;
-  }
-  // Everything until the server closes the connection.
-  std::string receive_all() {
-    std::string response;
-    char buffer[4096];
-    for (ssize_t n; (n = ::recv(socket_, buffer, sizeof(buffer), 0)) > 0;) response.append(buffer, n);
-    return response;
-  }
-
- private:
-  int socket_ = -1;
-  bool connected_ = false;
-};
-
-int status_of(const std::string& response) {
-  return response.size() > 12 ? std::stoi(response.substr(9, 3)) : 0;
-}
+using testing::multipart_body;
+using testing::Part;
+using testing::RawConnection;
+using testing::status_of;
 
 std::string post_request(const std::string& body, const std::string& content_type, size_t content_length,
                          const std::string& key = kApiKey) {
-  std::string request = "POST /v1/localize HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: " + content_type +
-                        "\r\nContent-Length: " + std::to_string(content_length) + "\r\n";
-  if (!key.empty()) request += "Authorization: Bearer " + key + "\r\n";
-  return request + "\r\n" + body;
+  return testing::localize_request(body, content_type, content_length, key);
 }
 
 // A bilevel PNG whose header claims 20000x20000 pixels (valid CRC): a decompression bomb.
@@ -209,15 +161,6 @@ class ServerTest : public ::testing::Test {
     return encoder.encode(read_image(scene().image(name)), name, 0);
   }
 
-  std::string valid_body(const std::string& name, const std::string& boundary) const {
-    const EncodedQuery query = encoded(name);
-    return multipart_body({{"image", query.image, "query", "image/png"},
-                           {"query", query_json(name, scene().camera(name), {}).dump(), "", "application/json"},
-                           {"global_descriptor", encode_global_descriptor(*query.global_descriptor),
-                            "", "application/octet-stream"}},
-                          boundary);
-  }
-
   static fs::path map_;
   static LocalizationServer* server_;
   static std::thread* thread_;
@@ -241,7 +184,7 @@ TEST_F(ServerTest, MapEndpointTellsTheSchemeWithoutServerPaths) {
   EXPECT_EQ(c.get("/v1/nothing").status, 404);
 }
 
-TEST_F(ServerTest, PosesEqualTheLibraryAndTheCliForTheSameInputsAndSeed) {
+TEST_F(ServerTest, PosesEqualTheLibraryForTheSameInputsAndSeed) {
   const Localizer library(map_, {testing::shared_models_dir(), std::nullopt});
   ServiceClient c = client();
   int localized = 0;
@@ -270,61 +213,6 @@ TEST_F(ServerTest, PosesEqualTheLibraryAndTheCliForTheSameInputsAndSeed) {
     }
   }
   EXPECT_GE(localized, 4);  // at least 0005 and one end query with both solvers
-
-  // The CLI on the original photo, the same seed: the same pose as the service.
-  const std::string name = "0005.jpg";
-  const testing::CommandResult cli = testing::run_command(
-      testing::shell_quote(testing::cli_path()) + " --models-dir " + testing::shell_quote(testing::shared_models_dir()) +
-      " localize --json --map " + testing::shell_quote(map_) + " --image " +
-      testing::shell_quote(scene().image(name)) + " --camera " + testing::shell_quote(scene().camera(name).to_string()) +
-      " --ransac-seed 7 2>/dev/null");
-  ASSERT_EQ(cli.exit_code, 0) << cli.output;
-  const nlohmann::json from_cli = nlohmann::json::parse(cli.output);
-  QueryOptions remote;
-  remote.ransac_seed = 7;
-  const ServiceReply reply = c.localize(encoded(name), name, scene().camera(name), remote);
-  ASSERT_EQ(reply.status, 200);
-  EXPECT_TRUE(same_pose(reply.body["pose"], from_cli["pose"])) << reply.body["pose"] << " vs " << from_cli["pose"];
-  const nlohmann::json& pose = reply.body["pose"];
-  Rigid3d cam_from_world;
-  cam_from_world.rotation = Eigen::Quaterniond(pose["qvec"][0], pose["qvec"][1], pose["qvec"][2], pose["qvec"][3]);
-  cam_from_world.translation = Eigen::Vector3d(pose["tvec"][0], pose["tvec"][1], pose["tvec"][2]);
-  EXPECT_LT(center_distance(cam_from_world, scene().cam_from_world(name)), 0.1);
-  EXPECT_LT(rotation_distance_deg(cam_from_world, scene().cam_from_world(name)), 1.0);
-}
-
-TEST_F(ServerTest, ClientCliPrintsThePoseOfLocalizeAndBenchReports) {
-  const fs::path key_file = testing::temp_dir("service_cli") / "key.txt";
-  write_file_atomic(key_file, kApiKey + "\n");
-  const std::string name = "0005.jpg";
-  const std::string common = testing::shell_quote(testing::cli_path()) + " --quiet --models-dir " +
-                             testing::shell_quote(testing::shared_models_dir());
-  const std::string query = " --image " + testing::shell_quote(scene().image(name)) + " --camera " +
-                            testing::shell_quote(scene().camera(name).to_string()) + " --ransac-seed 3";
-  const testing::CommandResult local =
-      testing::run_command(common + " localize --map " + testing::shell_quote(map_) + query);
-  ASSERT_EQ(local.exit_code, 0) << local.output;
-  auto client = [&](const std::string& subcommand) {
-    return common + " client " + subcommand + " --server " + url() + " --api-key-file " +
-           testing::shell_quote(key_file) + query;
-  };
-  const testing::CommandResult remote = testing::run_command(client("localize"));
-  ASSERT_EQ(remote.exit_code, 0) << remote.output;
-  EXPECT_EQ(remote.output, local.output);  // `name qw qx qy qz tx ty tz`, the same digits
-
-  const testing::CommandResult no_key = testing::run_command(
-      common + " client localize --server " + url() + query + " 2>&1");
-  EXPECT_EQ(no_key.exit_code, 1);
-  EXPECT_NE(no_key.output.find("401 (unauthorized)"), std::string::npos) << no_key.output;
-
-  const testing::CommandResult bench = testing::run_command(
-      client("bench") + " --concurrency 2 --duration 1");
-  ASSERT_EQ(bench.exit_code, 0) << bench.output;
-  const nlohmann::json report = nlohmann::json::parse(bench.output);
-  EXPECT_EQ(report["errors"], 0);
-  EXPECT_GE(report["requests"].get<int>(), 1);
-  EXPECT_GT(report["requests_per_second"].get<double>(), 0);
-  EXPECT_GE(report["latency_ms"]["p99"].get<double>(), report["latency_ms"]["p50"].get<double>());
 }
 
 TEST_F(ServerTest, MalformedRequestsGetTheirDocumentedStatusAndServingContinues) {
@@ -350,26 +238,26 @@ TEST_F(ServerTest, MalformedRequestsGetTheirDocumentedStatusAndServingContinues)
     int status;
     std::string type;
   };
-  const std::string valid = body_of({{"image", good.image, "query", "image/png"}, {"query", camera_json, "", "application/json"}});
+  const std::string valid = body_of({{"image", good.image, "image/png"}, {"query", camera_json, "application/json"}});
   const std::vector<Case> cases = {
-      {"malformed JSON", post(body_of({{"image", good.image, "query", "image/png"}, {"query", "{\"camera\": ", "", "application/json"}})),
+      {"malformed JSON", post(body_of({{"image", good.image, "image/png"}, {"query", "{\"camera\": ", "application/json"}})),
        400, "bad_request"},
       {"truncated multipart", send(post_request(valid.substr(0, valid.size() / 2), multipart, valid.size() / 2)), 400,
        "bad_request"},
-      {"a non-image", post(body_of({{"image", "hello, not an image", "query", "image/png"}, {"query", camera_json, "", "application/json"}})),
+      {"a non-image", post(body_of({{"image", "hello, not an image", "image/png"}, {"query", camera_json, "application/json"}})),
        415, "unsupported_media_type"},
       {"a PNG claiming 20000x20000",
-       post(body_of({{"image", png_claiming_20000_squared(), "query", "image/png"}, {"query", camera_json, "", "application/json"}})),
+       post(body_of({{"image", png_claiming_20000_squared(), "image/png"}, {"query", camera_json, "application/json"}})),
        413, "payload_too_large"},
       {"a wrong API key", post(valid, "wrong-key-0123456789"), 401, "unauthorized"},
       {"a missing API key", post(valid, ""), 401, "unauthorized"},
       {"a photo sent to a borders map",
-       post(body_of({{"image", photo, "query", "image/png"}, {"query", camera_json, "", "application/json"}})), 422, "not_in_scheme"},
+       post(body_of({{"image", photo, "image/png"}, {"query", camera_json, "application/json"}})), 422, "not_in_scheme"},
       {"not multipart", send(post_request(camera_json, "application/json", camera_json.size())), 415,
        "unsupported_media_type"},
       {"a camera of another size",
-       post(body_of({{"image", good.image, "query", "image/png"},
-                     {"query", query_json(name, scene().camera(name).scaled(0.5), {}).dump(), "", "application/json"}})),
+       post(body_of({{"image", good.image, "image/png"},
+                     {"query", query_json(name, scene().camera(name).scaled(0.5), {}).dump(), "application/json"}})),
        400, "bad_request"},
   };
   for (const Case& c : cases) {
@@ -423,53 +311,6 @@ TEST_F(ServerTest, FullQueueAnswers503AndRecovers) {
   small.stop();
   serving.join();
 }
-
-TEST_F(ServerTest, SigtermFinishesTheRequestInFlightAndExitsZero) {
-  int out[2];
-  ASSERT_EQ(pipe(out), 0);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, out[0]);
-  const std::string cli = testing::cli_path().string(), models = testing::shared_models_dir().string(),
-                    map = map_.string();
-  std::vector<std::string> argv_strings = {cli, "--quiet", "--models-dir", models, "serve", "--map", map, "--port", "0"};
-  std::vector<char*> argv;
-  for (std::string& s : argv_strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, cli.c_str(), &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  close(out[1]);
-  std::string line;
-  char c = 0;
-  while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
-  close(out[0]);
-  const size_t colon = line.rfind(':', line.find(" ("));
-  ASSERT_NE(colon, std::string::npos) << "unexpected first line: " << line;
-  const int port = std::stoi(line.substr(colon + 1));
-
-  const std::string boundary = "b0undary";
-  const std::string body = valid_body("0005.jpg", boundary);
-  const std::string request = post_request(body, "multipart/form-data; boundary=" + boundary, body.size(), "");
-  RawConnection connection(port);
-  ASSERT_TRUE(connection.connected());
-  connection.send(request.substr(0, request.size() / 2));
-  std::this_thread::sleep_for(200ms);
-  ASSERT_EQ(kill(pid, SIGTERM), 0);
-  std::this_thread::sleep_for(200ms);
-  connection.send(request.substr(request.size() / 2));
-  const std::string response = connection.receive_all();
-  EXPECT_EQ(status_of(response), 200) << response.substr(0, 400);
-  EXPECT_NE(response.find("\"localized\":true"), std::string::npos) << response.substr(0, 400);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  EXPECT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
-  // Stopped: nothing listens any more.
-  EXPECT_FALSE(RawConnection(port).connected());
-}
-
 
 // Issue 18, defect 1: a gzip body was inflated without a limit (573 KiB took the server
 // from 475 to 3,135 MiB). Encoded bodies are refused from the head.
@@ -621,7 +462,7 @@ TEST_F(ServerTest, BadLengthsLongUrlsAndLongHeadersGetTheirOwnStatus) {
   const std::string width = "\"width\":" + std::to_string(scene().camera(name).width);
   query_text.replace(query_text.find(width), width.size(), "\"width\":1e400");
   const std::string body =
-      multipart_body({{"image", good.image, "query", "image/png"}, {"query", query_text, "", "application/json"}}, "b");
+      multipart_body({{"image", good.image, "image/png"}, {"query", query_text, "application/json"}}, "b");
   const std::string huge_width = round_trip(port_, post_request(body, "multipart/form-data; boundary=b", body.size()));
   EXPECT_EQ(status_of(huge_width), 400) << huge_width.substr(0, 300);
 }
@@ -642,16 +483,16 @@ TEST_F(ServerTest, JpegToALosslessSchemeIsRefusedBeforeDecoding) {
   many += "\xFF\xD9";
   const std::string camera_json = query_json(name, scene().camera(name), {}).dump();
   const std::string body =
-      multipart_body({{"image", many, "query", "image/jpeg"}, {"query", camera_json, "", "application/json"}}, "b");
+      multipart_body({{"image", many, "image/jpeg"}, {"query", camera_json, "application/json"}}, "b");
   const std::string response = round_trip(port_, post_request(body, "multipart/form-data; boundary=b", body.size()));
   EXPECT_EQ(status_of(response), 422) << response.substr(0, 400);
   EXPECT_NE(response.find("it is a JPEG"), std::string::npos) << response.substr(0, 400);
 }
 
 
-// TLS: the server with --tls-cert / --tls-key, the client library and CLI over https,
+// TLS: the server with TLS certificate and key options and the client library over https,
 // verified against the test's own self-signed certificate.
-TEST_F(ServerTest, LocalizesOverHttpsAndRefusesAnUntrustedCertificate) {
+TEST_F(ServerTest, LocalizesOverHttps) {
   const testing::TlsFiles files = testing::make_self_signed_certificate(testing::temp_dir("service_tls"), "127.0.0.1");
   ServerOptions options = small_server_options();
   options.limits.read_timeout_s = 10;
@@ -666,17 +507,6 @@ TEST_F(ServerTest, LocalizesOverHttpsAndRefusesAnUntrustedCertificate) {
   const ServiceReply reply = client.localize(encoded(name), name, scene().camera(name), {});
   ASSERT_EQ(reply.status, 200) << reply.body.dump();
   EXPECT_TRUE(reply.body["localized"].get<bool>()) << reply.body.dump();
-
-  const std::string command = testing::shell_quote(testing::cli_path()) + " --quiet --models-dir " +
-                              testing::shell_quote(testing::shared_models_dir()) + " client localize --server " + url +
-                              " --image " + testing::shell_quote(scene().image(name)) + " --camera " +
-                              testing::shell_quote(scene().camera(name).to_string());
-  const testing::CommandResult with_ca =
-      testing::run_command(command + " --ca-file " + testing::shell_quote(files.certificate) + " 2>&1");
-  EXPECT_EQ(with_ca.exit_code, 0) << with_ca.output;
-  const testing::CommandResult without_ca = testing::run_command(command + " 2>&1");
-  EXPECT_EQ(without_ca.exit_code, 1) << without_ca.output;
-  EXPECT_NE(without_ca.output.find("not trusted"), std::string::npos) << without_ca.output;
 }
 
 }  // namespace
