@@ -143,8 +143,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
     std::vector<EvaluationOutput> shards;
     for (const std::string& dir : *merge_inputs) shards.push_back(read_evaluation(dir));
     const EvaluationOutput merged = merge_evaluations(shards);
-    write_evaluation(*merge_out, merged);
-    write_evaluation_report(*merge_out, merged);
+    write_evaluation_folder(*merge_out, merged);
     print_table(merged, *merge_out);
   });
 

@@ -17,6 +17,7 @@
 #include "obscura/localization/map_database.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/atomic_file.h"
+#include "obscura/util/atomic_folder.h"
 #include "obscura/util/error.h"
 #include "obscura/util/parallel.h"
 
@@ -305,9 +306,19 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
                          draw_matches(result.obfuscated_query, reference_image, *best, 1200)});
     }
   }
-  write_evaluation(out_dir, output);
-  write_evaluation_report(out_dir, output, figures);
+  write_evaluation_folder(out_dir, output, figures);
   return output;
+}
+
+void write_evaluation_folder(const fs::path& out_dir, const EvaluationOutput& output,
+                             const std::vector<ReportFigure>& figures) {
+  std::vector<std::string> owned = evaluation_file_names();
+  owned.push_back("report.html");
+  // One swap for the whole set, so a run killed while writing never leaves a mix of two runs.
+  replace_folder_atomic(out_dir, owned, [&](const fs::path& staging) {
+    write_evaluation(staging, output);
+    write_evaluation_report(staging, output, figures);
+  });
 }
 
 void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& output,

@@ -56,6 +56,11 @@ struct EvaluationProgress {
 EvaluationOutput run_evaluation(const EvaluationOptions& options, const std::filesystem::path& out_dir,
                                 const EvaluationProgress& progress = {});
 
+// write_evaluation and write_evaluation_report into `out_dir` as one unit
+// (replace_folder_atomic): every file of the previous output or every file of this one.
+void write_evaluation_folder(const std::filesystem::path& out_dir, const EvaluationOutput& output,
+                             const std::vector<ReportFigure>& figures = {});
+
 // report.html for an evaluation (also used after `eval merge`).
 void write_evaluation_report(const std::filesystem::path& out_dir, const EvaluationOutput& output,
                              const std::vector<ReportFigure>& figures = {});

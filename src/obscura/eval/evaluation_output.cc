@@ -113,6 +113,10 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   if (!retrieval.is_null()) write_file_atomic(dir / "retrieval.json", retrieval.dump(2) + "\n");
 }
 
+std::vector<std::string> evaluation_file_names() {
+  return {"results.txt", "metrics.json", "details.json", "bandwidth.json", "refinement.json", "retrieval.json"};
+}
+
 EvaluationOutput read_evaluation(const fs::path& dir) {
   nlohmann::json metrics, details;
   try {

@@ -52,6 +52,8 @@ nlohmann::json retrieval_json(const EvaluationOutput& output);
 // DIR/bandwidth.json (bandwidth_json), DIR/refinement.json (refinement_summary) and
 // DIR/retrieval.json (retrieval_json), each atomically.
 void write_evaluation(const std::filesystem::path& dir, const EvaluationOutput& output);
+// The names of every file write_evaluation may write.
+std::vector<std::string> evaluation_file_names();
 // Reads what write_evaluation wrote (for `obscura eval merge`).
 EvaluationOutput read_evaluation(const std::filesystem::path& dir);
 

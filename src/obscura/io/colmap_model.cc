@@ -16,6 +16,32 @@ namespace {
 
 constexpr uint64_t kInvalidPoint3DId = std::numeric_limits<uint64_t>::max();
 
+// Why an image name cannot be used as a path under the image folder, or empty when it can:
+// readers join it to --images, so it must stay inside.
+std::string unsafe_image_name(const std::string& name) {
+  if (name.empty()) return "is empty";
+  const fs::path path(name);
+  if (path.is_absolute()) return "is an absolute path; expected a path inside the image folder";
+  for (const fs::path& part : path) {
+    if (part == "..") return "contains '..'; expected a path inside the image folder";
+  }
+  return {};
+}
+
+// Names seen so far, to refuse a second image of the same name (it would shadow the first).
+class ImageNames {
+ public:
+  // The id of the image that already has `name`, if any.
+  std::optional<uint32_t> insert(const std::string& name, uint32_t id) {
+    const auto [it, inserted] = ids_.emplace(name, id);
+    if (inserted) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  std::map<std::string, uint32_t> ids_;
+};
+
 // ---------------------------------------------------------------- text reading
 
 // Splits one line into whitespace-separated tokens and parses them, reporting the file,
@@ -136,6 +162,7 @@ void read_cameras_text(const fs::path& path, ColmapModel* model) {
 void read_images_text(const fs::path& path, ColmapModel* model) {
   TextFile file(path);
   std::string line;
+  ImageNames names;
   while (file.next_record(&line)) {
     TextLine fields = file.parse(line);
     ColmapImage image;
@@ -153,6 +180,12 @@ void read_images_text(const fs::path& path, ColmapModel* model) {
     image.cam_from_world.translation = Eigen::Vector3d(tx, ty, tz);
     image.camera_id = fields.number<uint32_t>("CAMERA_ID");
     image.name = std::string(fields.rest("NAME"));
+    if (const std::string why = unsafe_image_name(image.name); !why.empty()) {
+      fields.error(fmt::format("image NAME '{}' {}", image.name, why));
+    }
+    if (const auto other = names.insert(image.name, image.image_id)) {
+      fields.error(fmt::format("duplicate image NAME '{}' (IMAGE_ID {} has it too)", image.name, *other));
+    }
     if (!model->cameras.count(image.camera_id)) {
       fields.error(fmt::format("CAMERA_ID {} is not in cameras.txt", image.camera_id));
     }
@@ -240,6 +273,17 @@ class BinaryReader {
     return count;
   }
 
+  // An image dimension stored as uint64: refused, not narrowed, when it does not fit an int.
+  int read_dimension(std::string_view what) {
+    const size_t at = offset_;
+    const uint64_t value = read<uint64_t>(what);
+    if (value > static_cast<uint64_t>(std::numeric_limits<int>::max())) {
+      fail("{}: byte {}: {} is {}, expected at most {}", path_.string(), at, what, value,
+           std::numeric_limits<int>::max());
+    }
+    return static_cast<int>(value);
+  }
+
   bool at_end() const { return offset_ == bytes_.size(); }
   size_t offset() const { return offset_; }
 
@@ -267,8 +311,8 @@ void read_cameras_binary(const fs::path& path, ColmapModel* model) {
     if (!camera_model) in.error(fmt::format("unsupported camera model id {} (supported: 0-4)", model_id));
     Camera camera;
     camera.model = *camera_model;
-    camera.width = static_cast<int>(in.read<uint64_t>("width"));
-    camera.height = static_cast<int>(in.read<uint64_t>("height"));
+    camera.width = in.read_dimension("width");
+    camera.height = in.read_dimension("height");
     for (int p = 0; p < camera_model_num_params(camera.model); ++p) camera.params.push_back(in.read<double>("params"));
     try {
       camera.validate();
@@ -284,6 +328,7 @@ void read_cameras_binary(const fs::path& path, ColmapModel* model) {
 
 void read_images_binary(const fs::path& path, ColmapModel* model) {
   BinaryReader in(path);
+  ImageNames names;
   const uint64_t count = in.read_count("number of images", 64);
   for (uint64_t i = 0; i < count; ++i) {
     ColmapImage image;
@@ -299,6 +344,12 @@ void read_images_binary(const fs::path& path, ColmapModel* model) {
       in.error(fmt::format("camera_id {} of image {} is not in cameras.bin", image.camera_id, image.image_id));
     }
     image.name = in.read_string("image name");
+    if (const std::string why = unsafe_image_name(image.name); !why.empty()) {
+      in.error(fmt::format("image name '{}' {}", image.name, why));
+    }
+    if (const auto other = names.insert(image.name, image.image_id)) {
+      in.error(fmt::format("duplicate image name '{}' (image_id {} has it too)", image.name, *other));
+    }
     const uint64_t num_points = in.read_count("number of 2D points", 24);
     image.points2D.resize(num_points);
     for (ColmapPoint2D& point : image.points2D) {

@@ -17,6 +17,7 @@
 #include "obscura/retrieval/vlad.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
+#include "obscura/util/output_path.h"
 #include "obscura/util/parallel.h"
 
 namespace obscura {
@@ -109,6 +110,7 @@ fs::path partial_map_path(const fs::path& out, const Shard& shard) {
 }
 
 MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, const ProgressCallback& progress) {
+  check_output_file(out, "map");
   options.check();
   const ObfuscationScheme scheme = resolve_scheme(options.obfuscation);
   const ColmapModel model = read_colmap_model(options.model_dir);
@@ -200,6 +202,7 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
 
 MapBuildSummary merge_map_shards(const std::vector<fs::path>& shards, const fs::path& out) {
   if (shards.empty()) fail("map merge: no shard files given");
+  check_output_file(out, "map");
   const fs::path partial = partial_map_path(out, Shard{});
   if (fs::exists(partial)) fs::remove(partial);
   std::optional<MapMetadata> metadata;

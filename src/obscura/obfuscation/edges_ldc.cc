@@ -19,6 +19,7 @@ namespace {
 constexpr const char* kLdcModel = "ldc_480x640.onnx";
 constexpr const char* kFusedOutput = "280";
 const cv::Size kLdcInput(640, 480);
+constexpr int kMinCoveredSide = 8;
 
 struct LdcOptions {
   double threshold = 0.6;  // edge probability that counts as an edge
@@ -61,6 +62,13 @@ class LdcObfuscator : public Obfuscator {
     const Letterbox boxed = letterbox(image, kLdcInput);
     const cv::Size used(std::min(kLdcInput.width, static_cast<int>(std::lround(image.cols * boxed.scale))),
                         std::min(kLdcInput.height, static_cast<int>(std::lround(image.rows * boxed.scale))));
+    // A very elongated image would cover only a sliver of the network input, and an empty
+    // one none at all (OpenCV then asserts deep inside resize).
+    if (used.width < kMinCoveredSide || used.height < kMinCoveredSide) {
+      fail("edges-ldc: a {}x{} image is too elongated for the {}x{} network input (it would cover {}x{} pixels; "
+           "each side needs at least {})",
+           image.cols, image.rows, kLdcInput.width, kLdcInput.height, used.width, used.height, kMinCoveredSide);
+    }
     cv::Mat canvas;
     cv::copyMakeBorder(boxed.image(cv::Rect(cv::Point(0, 0), used)), canvas, 0, kLdcInput.height - used.height, 0,
                        kLdcInput.width - used.width, cv::BORDER_REPLICATE);

@@ -24,8 +24,10 @@ void commit_atomic(const fs::path& temporary, const fs::path& path) {
   std::error_code ec;
   fs::rename(temporary, path, ec);
   if (ec) {
+    // The message is taken before the clean-up, whose own error_code would overwrite it.
+    const std::string reason = ec.message();
     fs::remove(temporary, ec);
-    fail("cannot move the finished file into place at {}: {}", path.string(), ec.message());
+    fail("cannot move the finished file into place at {}: {}", path.string(), reason);
   }
 }
 

@@ -18,4 +18,9 @@ std::string read_file(const std::filesystem::path& path);
 std::filesystem::path temporary_sibling(const std::filesystem::path& path);
 void commit_atomic(const std::filesystem::path& temporary, const std::filesystem::path& path);
 
+// Fails, naming `what` (e.g. "--out") and the path, when a file could not be written at
+// `path` later: it is a directory, or its folder is missing or not writable. Long jobs call
+// it first so that a bad output path costs nothing.
+void check_output_file(const std::filesystem::path& path, std::string_view what);
+
 }  // namespace obscura
