@@ -8,22 +8,8 @@ endif()
 set(OBSCURA_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
 set(OBSCURA_FUZZ_LINK_FLAGS -fsanitize=fuzzer,address,undefined)
 
-# The parsers of untrusted bytes and what they need, found by file name so that moving a
-# file between folders does not break the fuzz build.
-set(OBSCURA_FUZZ_SOURCE_NAMES
-  atomic_file.cc params.cc sha256.cc base64.cc error.cc
-  image_codec.cc colmap_model.cc hloc_h5.cc label_map_codec.cc sqlite_database.cc blob.cc
-  camera.cc rigid3d.cc features.cc
-  limits.cc privacy_guard.cc service_error.cc
-  map_database.cc)
-file(GLOB_RECURSE all_sources "${PROJECT_SOURCE_DIR}/src/obscura/*.cc")
-set(fuzz_sources)
-foreach(source ${all_sources})
-  get_filename_component(name "${source}" NAME)
-  if(name IN_LIST OBSCURA_FUZZ_SOURCE_NAMES AND NOT source MATCHES "/testing/")
-    list(APPEND fuzz_sources "${source}")
-  endif()
-endforeach()
+include(ParserSources)
+obscura_files_named(fuzz_sources ${OBSCURA_PARSER_SOURCE_NAMES})
 
 add_library(obscura_fuzz_parsers STATIC ${fuzz_sources})
 target_include_directories(obscura_fuzz_parsers PUBLIC "${PROJECT_SOURCE_DIR}/src")

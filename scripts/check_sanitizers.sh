@@ -2,13 +2,14 @@
 # Builds Obscura with AddressSanitizer + UndefinedBehaviorSanitizer (GCC) into build-asan/ and
 # runs the test suite there. Any sanitizer report fails the run (halt_on_error / no recovery).
 # Usage: scripts/check_sanitizers.sh [--subset] [--jobs N] [--build-dir DIR] [-- CTEST_ARGS...]
-#   --subset  the CI subset: the parsers and file formats that read untrusted bytes, the map
-#             build/resume path and the eval outputs (a few minutes after the build).
+#   --subset  the CI subset: only the parsers of untrusted input (images, COLMAP models, map
+#             files, hloc HDF5, label maps, pose files, parameters, request limits) and their
+#             tests, built into build-asan-subset (cmake -DOBSCURA_PARSERS_ONLY=ON): minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 jobs=2
-build_dir=build-asan
+build_dir=""
 subset=0
 ctest_extra=()
 while [ $# -gt 0 ]; do
@@ -22,6 +23,7 @@ while [ $# -gt 0 ]; do
   shift
 done
 
+[ -n "$build_dir" ] || { [ "$subset" = 1 ] && build_dir=build-asan-subset || build_dir=build-asan; }
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
@@ -31,34 +33,22 @@ cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Sanitize \
   -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1 $sanitize_flags" \
   -DCMAKE_C_FLAGS_SANITIZE="-O1 -g1 $sanitize_flags" \
   -DCMAKE_EXE_LINKER_FLAGS_SANITIZE="$sanitize_flags" \
-  -DOBSCURA_BUILD_BENCHMARKS=OFF -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON "${launcher[@]}" >/dev/null
+  -DOBSCURA_BUILD_BENCHMARKS=OFF -DOBSCURA_PARSERS_ONLY=$([ "$subset" = 1 ] && echo ON || echo OFF) \
+  -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON "${launcher[@]}" >/dev/null
 
 suppressions="$PWD/scripts/sanitizers"
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:detect_stack_use_after_return=0:strict_string_checks=0:${ASAN_OPTIONS:-}"
 export LSAN_OPTIONS="suppressions=$suppressions/lsan.supp:print_suppressions=0:${LSAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$suppressions/ubsan.supp:${UBSAN_OPTIONS:-}"
 
-# The subset: the test binaries of the stages that parse untrusted input or write files that
-# must survive a crash, filtered to the tests that run in seconds under ASan.
-subset_targets=(obscura_cli obscura_io_test obscura_util_test obscura_service_test obscura_localization_test obscura_eval_test)
-subset_regex='^(ColmapModel|HlocH5|ImageCodec|LabelMapCodec|ImageFiles|PoseFile|SqliteDatabase|Blob|Params|RequestParsing|PrivacyGuard|Limits|ServiceError|ApiKey|MapDatabase|MapConfig|MapBuilder|CrashSafety|EvaluationOutput|Defect)'
-
 start=$(date +%s)
-if [ "$subset" = 1 ]; then
-  cmake --build "$build_dir" -j "$jobs" --target "${subset_targets[@]}"
-else
-  cmake --build "$build_dir" -j "$jobs"
-fi
+cmake --build "$build_dir" -j "$jobs"
 built=$(date +%s)
 echo "sanitizers: build took $((built - start)) s"
 
 log="$build_dir/sanitizer-ctest.log"
 status=0
-if [ "$subset" = 1 ]; then
-  ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -R "$subset_regex" "${ctest_extra[@]}" 2>&1 | tee "$log" || status=1
-else
-  ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "${ctest_extra[@]}" 2>&1 | tee "$log" || status=1
-fi
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "${ctest_extra[@]}" 2>&1 | tee "$log" || status=1
 echo "sanitizers: tests took $(($(date +%s) - built)) s"
 reports=$(grep -cE 'ERROR: (Address|Leak)Sanitizer|runtime error:' "$log" || true)
 echo "sanitizers: $reports report(s)"

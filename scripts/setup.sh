@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Obscura needs (idempotent) and builds Release into build/.
-# Usage: scripts/setup.sh [--no-install] [--jobs N]
+# Usage: scripts/setup.sh [--no-install] [--jobs N] [--fuzz]
+#   --fuzz  also installs clang-14 and libFuzzer for the fuzz targets (scripts/fuzz.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 install=1
+fuzz=0
 jobs=$(nproc)
 while [ $# -gt 0 ]; do
   case "$1" in
     --no-install) install=0 ;;
     --jobs) jobs="$2"; shift ;;
+    --fuzz) fuzz=1 ;;
     *) echo "setup.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
@@ -24,6 +27,10 @@ packages=(
   libtesseract-dev tesseract-ocr-eng fonts-dejavu-core fonts-dejavu-extra
   colmap darknet
 )
+# Only for the fuzz targets (fuzz/, built by scripts/fuzz.sh with -DOBSCURA_FUZZ=ON); the
+# libFuzzer runtime clang links with -fsanitize=fuzzer comes in libclang-rt-14-dev.
+fuzz_packages=(clang-14 libclang-rt-14-dev libomp-14-dev)
+[ "$fuzz" = 1 ] && packages+=("${fuzz_packages[@]}")
 
 if [ "$install" = 1 ]; then
   missing=()
