@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Geometry>  // homogeneous(), which Eigen/Core only declares
+
 #include "obscura/util/error.h"
 
 namespace obscura {
