@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -42,6 +43,12 @@ inline const std::filesystem::path& scratch_dir() {
     return path;
   }();
   return dir;
+}
+
+// Writes a scratch file without write_file_atomic's fsync, which would cap a target at a
+// few dozen executions per second.
+inline void write_scratch(const std::filesystem::path& path, std::string_view bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 }  // namespace obscura::fuzz

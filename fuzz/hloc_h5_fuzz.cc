@@ -5,12 +5,11 @@
 
 #include "fuzz_input.h"
 #include "obscura/io/hloc_h5.h"
-#include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::filesystem::path path = obscura::fuzz::scratch_dir() / "file.h5";
-  obscura::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(data), size));
+  obscura::fuzz::write_scratch(path, std::string_view(reinterpret_cast<const char*>(data), size));
   try {
     const std::vector<std::string> names = obscura::list_hloc_features(path);
     for (size_t i = 0; i < names.size() && i < 8; ++i) obscura::read_hloc_features(path, names[i]);

@@ -5,12 +5,11 @@
 
 #include "fuzz_input.h"
 #include "obscura/localization/map_database.h"
-#include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::filesystem::path path = obscura::fuzz::scratch_dir() / "map.obscura";
-  obscura::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(data), size));
+  obscura::fuzz::write_scratch(path, std::string_view(reinterpret_cast<const char*>(data), size));
   try {
     obscura::MapDatabase map = obscura::MapDatabase::open(path);
     map.read_metadata();

@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "obscura/localization/map_database.h"
@@ -76,7 +77,9 @@ TEST(CrashSafety, KilledMapBuildKeepsTheOldMapAndResumesToTheSameMap) {
       killed_with_partial += fs::exists(out.string() + ".partial");
       const std::string now = read_file(out);
       // Killed before its final rename: the old map; after it: the complete new one.
-      if (now != old_bytes) EXPECT_EQ(map_contents(out), expected);
+      if (now != old_bytes) {
+        EXPECT_EQ(map_contents(out), expected);
+      }
     } else {
       ++finished;
       EXPECT_EQ(run.exit_code, 0);

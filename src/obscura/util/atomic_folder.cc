@@ -19,7 +19,12 @@ namespace {
 constexpr std::string_view kStagingInfix = ".staging-";
 
 // ".NAME.staging-PID": hidden, beside `dir` (so on its file system), owned by one process.
-std::string staging_prefix(const fs::path& dir) { return "." + dir.filename().string() + std::string(kStagingInfix); }
+std::string staging_prefix(const fs::path& dir) {
+  std::string prefix = ".";  // appended step by step: GCC 12 warns (-Wrestrict) on "." + string
+  prefix += dir.filename().string();
+  prefix += kStagingInfix;
+  return prefix;
+}
 
 bool process_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
 
