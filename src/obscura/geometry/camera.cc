@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include <Eigen/Geometry>
+#include <Eigen/Geometry>  // homogeneous(), which Eigen/Core only declares
 
 #include "obscura/util/error.h"
 
