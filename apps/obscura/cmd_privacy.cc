@@ -13,7 +13,9 @@
 #include "commands.h"
 #include "obscura/io/image_files.h"
 #include "obscura/obfuscation/obfuscator.h"
+#include "obscura/privacy/frontier_chart.h"
 #include "obscura/privacy/privacy_report.h"
+#include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
 #include "progress.h"
@@ -24,7 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PrivacyArgs {
-  std::string images, out, label_maps;
+  std::string images, out, label_maps, recall;
+  bool old_attacker_only = false;
+  int examples = 3;
   std::vector<std::string> methods;
   uint64_t seed = 0;
   int jobs = 0;
@@ -51,6 +55,7 @@ void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
   if (args.out.empty()) fail("--out DIR is required");
   if (args.jobs < 0) fail("--jobs must be >= 0");
   if (args.max_images < 0) fail("--max-images must be >= 0");
+  if (args.examples < 0) fail("--examples must be >= 0");
   const fs::path out(args.out);
   // Label maps for the labels schemes: the user's, or segmentations made under --out.
   const fs::path labels_dir = args.label_maps.empty() ? out / "label-maps" : fs::path(args.label_maps);
@@ -61,6 +66,9 @@ void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
   options.seed = args.seed;
   options.max_side = args.max_side;
   options.words.words = args.words;
+  options.calibrated_attacker = !args.old_attacker_only;
+  options.example_images = args.examples;
+  if (!args.recall.empty()) options.recall = read_scheme_recall(args.recall);
   if (args.label_maps.empty()) options.generated_labels_dir = labels_dir;
   if (args.methods.empty()) {
     options.schemes = default_privacy_schemes(labels_dir);
@@ -92,6 +100,8 @@ void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
     methods.push_back({{"name", report.names[s]},
                        {"words_exact", m.text.exact_fraction()},
                        {"words_within_one", m.text.within_one_fraction()},
+                       {"words_exact_calibrated", options.calibrated_attacker ? nlohmann::json(m.text_calibrated.exact_fraction())
+                                                                              : nlohmann::json()},
                        {"persons_recalled", m.objects.at("person").recalled},
                        {"persons", m.objects.at("person").original},
                        {"ssim_attack", m.ssim_attack},
@@ -109,6 +119,33 @@ void run_privacy_report(const PrivacyArgs& args, const GlobalOptions& global) {
                  report.schemes.size(), seconds, (out / "privacy.json").string().c_str(),
                  (out / "privacy.html").string().c_str());
   }
+}
+
+struct FrontierArgs {
+  std::string privacy, recall, out;
+};
+
+void run_privacy_frontier(const FrontierArgs& args, const GlobalOptions& global) {
+  nlohmann::json privacy;
+  try {
+    privacy = nlohmann::json::parse(read_file(args.privacy));
+  } catch (const nlohmann::json::exception& e) {
+    fail("--privacy {}: not valid JSON: {}", args.privacy, e.what());
+  }
+  const std::vector<FrontierPoint> points = frontier_points(privacy, read_scheme_recall(args.recall));
+  if (points.empty()) fail("--recall {} names none of the schemes in {}", args.recall, args.privacy);
+  write_file_atomic(args.out, frontier_svg(points));
+  nlohmann::json summary = nlohmann::json::array();
+  for (const FrontierPoint& p : points) {
+    summary.push_back({{"name", p.scheme},
+                       {"words_read", p.words_read},
+                       {"objects_found", p.objects_found},
+                       {"recall_0.25m_2deg", p.recall.coarse},
+                       {"recall_0.05m_1deg", p.recall.fine},
+                       {"recall_source", p.recall.source}});
+  }
+  std::printf("%s\n", summary.dump(2).c_str());
+  if (!global.quiet) std::fprintf(stderr, "privacy-frontier: %zu schemes: %s\n", points.size(), args.out.c_str());
 }
 
 }  // namespace
@@ -136,8 +173,30 @@ void add_privacy_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   command->add_option("--max-images", args->max_images, "Measure only the first N images by name (0: all)")
       ->capture_default_str();
-  command->add_option("--words", args->words, "Words drawn per image (sizes 16-80 px)")->capture_default_str();
+  command->add_option("--words", args->words, "Words drawn per image (sizes 16-80 px, half upright on plain ground, "
+                      "half warped onto the photo's surfaces)")->capture_default_str();
+  command->add_flag("--old-attacker-only", args->old_attacker_only,
+                    "Read words only with Tesseract's sparse whole-image reading (fast), not with the calibrated "
+                    "attacker (PP-OCRv4 lines, several scales, modes, polarities and renderings)");
+  command->add_option("--examples", args->examples, "Images shown with every scheme's output in privacy.html")
+      ->capture_default_str();
+  command->add_option("--recall", args->recall,
+                      "JSON of localization recall per scheme name (see privacy-frontier --help): adds the "
+                      "privacy-utility chart to privacy.html and writes OUT/frontier.svg");
   command->callback([args, &global] { run_privacy_report(*args, global); });
+
+  auto frontier = std::make_shared<FrontierArgs>();
+  CLI::App* chart = app.add_subcommand(
+      "privacy-frontier",
+      "Plot the privacy-utility frontier: per scheme, localization recall at (25 cm, 2 deg) and (5 cm, 1 deg) against\n"
+      "the words the calibrated attacker read and the objects found again, from a privacy-report's privacy.json\n"
+      "and a recall file {\"schemes\": {NAME: {\"metrics\": \"EVAL_OUT/metrics.json\"} or\n"
+      "{\"recall\": {\"0.25m_2deg\": R, \"0.05m_1deg\": R}, \"source\": \"...\"}}} (metrics paths relative to the file).\n"
+      "Writes one SVG and prints the joined points as JSON.");
+  chart->add_option("--privacy", frontier->privacy, "privacy.json written by privacy-report")->required();
+  chart->add_option("--recall", frontier->recall, "Recall per scheme name (JSON, see above)")->required();
+  chart->add_option("-o,--out", frontier->out, "SVG file to write")->required();
+  chart->callback([frontier, &global] { run_privacy_frontier(*frontier, global); });
 }
 
 }  // namespace obscura::cli

@@ -21,7 +21,6 @@ std::unique_ptr<tesseract::TessBaseAPI> start_engine(const OcrOptions& options) 
          options.language, dir.empty() ? "Tesseract's default tessdata folder" : dir, options.language);
   }
   engine->SetVariable("debug_file", "/dev/null");
-  engine->SetPageSegMode(tesseract::PSM_SPARSE_TEXT);
   return engine;
 }
 
@@ -46,6 +45,12 @@ TextRecognizer::TextRecognizer(const OcrOptions& options)
 TextRecognizer::~TextRecognizer() = default;
 
 std::vector<RecognizedWord> TextRecognizer::read(const cv::Mat& image) const {
+  return read(image, tesseract::PSM_SPARSE_TEXT, options_.upscale);
+}
+
+std::vector<RecognizedWord> TextRecognizer::read(const cv::Mat& image, int page_mode, double scale) const {
+  if (page_mode < tesseract::PSM_OSD_ONLY || page_mode >= tesseract::PSM_COUNT) fail("OCR: page mode {} is not a Tesseract mode", page_mode);
+  if (!(scale >= 1 && scale <= 8)) fail("OCR: upscale {} must be 1..8", scale);
   if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
     fail("OCR: expected an 8-bit grey or BGR image");
   }
@@ -55,12 +60,12 @@ std::vector<RecognizedWord> TextRecognizer::read(const cv::Mat& image) const {
   } else {
     grey = image;
   }
-  const double scale = options_.upscale;
   if (scale > 1) cv::resize(grey, grey, cv::Size(), scale, scale, cv::INTER_CUBIC);
   if (!grey.isContinuous()) grey = grey.clone();
 
   const auto lease = engines_.acquire();
   tesseract::TessBaseAPI& engine = **lease;
+  engine.SetPageSegMode(static_cast<tesseract::PageSegMode>(page_mode));
   engine.SetImage(grey.data, grey.cols, grey.rows, 1, static_cast<int>(grey.step));
   // Photos carry no meaningful resolution; 300 dpi is what Tesseract is tuned for.
   engine.SetSourceResolution(300);

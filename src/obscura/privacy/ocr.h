@@ -43,8 +43,11 @@ class TextRecognizer {
   explicit TextRecognizer(const OcrOptions& options = {});
   ~TextRecognizer();
 
-  // 8-bit grey or BGR.
+  // 8-bit grey or BGR, in sparse-text mode enlarged by options.upscale.
   std::vector<RecognizedWord> read(const cv::Mat& image) const;
+  // The same in a given Tesseract page-segmentation mode (tesseract::PageSegMode: 6 a
+  // block, 7 one line, 8 one word, 11 sparse text) and enlargement (1..8).
+  std::vector<RecognizedWord> read(const cv::Mat& image, int page_mode, double upscale) const;
 
  private:
   OcrOptions options_;

@@ -16,6 +16,7 @@ TEST(Ocr, ReadsRenderedWordsWhereTheyAre) {
   options.words = 4;
   options.min_height = 30;
   options.max_height = 40;
+  options.surface_fraction = 0;
   const cv::Mat page(300, 800, CV_8UC3, cv::Scalar::all(235));
   const RenderedText rendered = render_words(page, options, 5);
   ASSERT_GE(rendered.words.size(), 3u);
@@ -49,6 +50,9 @@ TEST(Ocr, RejectsBadInputAndOptions) {
   const TextRecognizer ocr;
   EXPECT_THROW(ocr.read(cv::Mat()), Error);
   EXPECT_THROW(ocr.read(cv::Mat(10, 10, CV_32F, cv::Scalar(0))), Error);
+  const cv::Mat page(40, 40, CV_8UC1, cv::Scalar::all(255));
+  EXPECT_THROW(ocr.read(page, 99, 1.0), Error);
+  EXPECT_THROW(ocr.read(page, 7, 0.5), Error);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/privacy/image_quality.h"
 #include "obscura/util/atomic_file.h"
+#include "obscura/util/base64.h"
 #include "obscura/util/error.h"
 #include "obscura/util/parallel.h"
 
@@ -55,7 +56,24 @@ bool reads_generated_labels(const ObfuscationScheme& resolved, const fs::path& d
 
 nlohmann::json finite_or_null(double value) { return std::isfinite(value) ? nlohmann::json(value) : nullptr; }
 
-nlohmann::json measurement_json(const PrivacyMeasurement& m) {
+nlohmann::json text_json(const TextLeakage& t) {
+  const auto fraction = [](int n, int of) { return of ? nlohmann::json(static_cast<double>(n) / of) : nullptr; };
+  return {{"rendered", t.rendered},
+          {"exact", t.exact},
+          {"within_one", t.within_one},
+          {"exact_fraction", t.exact_fraction()},
+          {"within_one_fraction", t.within_one_fraction()},
+          {"sign", {{"rendered", t.rendered - t.surface_rendered},
+                    {"exact", t.exact - t.surface_exact},
+                    {"within_one", t.within_one - t.surface_within_one},
+                    {"exact_fraction", fraction(t.exact - t.surface_exact, t.rendered - t.surface_rendered)}}},
+          {"surface", {{"rendered", t.surface_rendered},
+                       {"exact", t.surface_exact},
+                       {"within_one", t.surface_within_one},
+                       {"exact_fraction", fraction(t.surface_exact, t.surface_rendered)}}}};
+}
+
+nlohmann::json measurement_json(const PrivacyMeasurement& m, bool calibrated) {
   nlohmann::json objects = nlohmann::json::object();
   for (const auto& [category, leakage] : m.objects) {
     objects[category] = {{"original", leakage.original},
@@ -63,12 +81,8 @@ nlohmann::json measurement_json(const PrivacyMeasurement& m) {
                          {"obfuscated", leakage.obfuscated},
                          {"recall", leakage.original ? nlohmann::json(leakage.recall()) : nullptr}};
   }
-  return {{"text",
-           {{"rendered", m.text.rendered},
-            {"exact", m.text.exact},
-            {"within_one", m.text.within_one},
-            {"exact_fraction", m.text.exact_fraction()},
-            {"within_one_fraction", m.text.within_one_fraction()}}},
+  nlohmann::json result = {
+          {"text", text_json(m.text)},
           {"objects", objects},
           {"inversion",
            {{"attack", m.attack},
@@ -77,9 +91,56 @@ nlohmann::json measurement_json(const PrivacyMeasurement& m) {
             {"psnr_attack", finite_or_null(m.psnr_attack)},
             {"ssim_attack", m.ssim_attack}}},
           {"bits_per_pixel", m.bits_per_pixel}};
+  if (calibrated) result["text_calibrated"] = text_json(m.text_calibrated);
+  return result;
 }
 
 std::string format_db(double value) { return std::isfinite(value) ? fmt::format("{:.1f}", value) : "&infin;"; }
+
+std::string words_cell(const TextLeakage& t) {
+  return fmt::format("<td>{}/{} ({:.0f}%)</td><td>{:.0f}%</td>", t.exact, t.rendered, 100 * t.exact_fraction(),
+                     100 * t.within_one_fraction());
+}
+
+std::string kind_cell(int exact, int rendered) {
+  return rendered ? fmt::format("<td>{}/{}</td>", exact, rendered) : std::string("<td>&ndash;</td>");
+}
+
+// The image shown at `scale`, JPEG-encoded for the page.
+std::string example_jpeg(const cv::Mat& image, double scale) {
+  cv::Mat shown;
+  cv::resize(image, shown, cv::Size(), scale, scale, cv::INTER_AREA);
+  return encode_image(to_bgr(shown), ImageFormat::jpg);
+}
+
+cv::Rect scaled(const cv::Rect& box, double scale) {
+  return {static_cast<int>(std::lround(box.x * scale)), static_cast<int>(std::lround(box.y * scale)),
+          std::max(1, static_cast<int>(std::lround(box.width * scale))),
+          std::max(1, static_cast<int>(std::lround(box.height * scale)))};
+}
+
+// An image with boxes and labels drawn over it in SVG, so the text stays sharp.
+struct Overlay {
+  cv::Rect box;
+  std::string label;
+  std::string colour;
+};
+
+std::string figure_svg(const std::string& jpeg, cv::Size size, const std::vector<Overlay>& overlays) {
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\">"
+      "<image width=\"{0}\" height=\"{1}\" href=\"data:image/jpeg;base64,{2}\"/>",
+      size.width, size.height, base64_encode(jpeg));
+  for (const Overlay& o : overlays) {
+    svg += fmt::format(
+        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"/>"
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\" font-family=\"sans-serif\" fill=\"{}\" stroke=\"black\" "
+        "stroke-width=\"0.3\" paint-order=\"stroke\">{}</text>",
+        o.box.x, o.box.y, o.box.width, o.box.height, o.colour, o.box.x, std::max(10, o.box.y - 2), o.colour,
+        html_escape(o.label));
+  }
+  return svg + "</svg>";
+}
 
 }  // namespace
 
@@ -90,6 +151,9 @@ void PrivacyReportOptions::check() const {
   if (!(min_iou > 0 && min_iou <= 1)) fail("privacy report: min_iou {} must be in (0, 1]", min_iou);
   if (max_side < 0 || (max_side > 0 && max_side < 64)) fail("privacy report: max_side {} must be 0 or >= 64", max_side);
   if (jobs < 1) fail("privacy report: jobs {} must be >= 1", jobs);
+  if (calibrated_attacker) attacker.check();
+  if (example_images < 0) fail("privacy report: example_images {} must be >= 0", example_images);
+  if (example_side < 64 || example_side > 4096) fail("privacy report: example_side {} must be 64..4096", example_side);
   if (schemes.empty()) fail("privacy report: no schemes to measure");
 }
 
@@ -123,6 +187,7 @@ PrivacyMeasurement PrivacyReport::total(size_t scheme) const {
   for (const auto& per_image : measurements) {
     const PrivacyMeasurement& m = per_image.at(scheme);
     sum.text += m.text;
+    sum.text_calibrated += m.text_calibrated;
     for (const auto& [category, leakage] : m.objects) sum.objects[category] += leakage;
     sum.attack = m.attack;
     sum.psnr_output += m.psnr_output;
@@ -143,12 +208,13 @@ PrivacyMeasurement PrivacyReport::total(size_t scheme) const {
 nlohmann::json PrivacyReport::to_json() const {
   nlohmann::json methods = nlohmann::json::array();
   for (size_t s = 0; s < schemes.size(); ++s) {
-    nlohmann::json method = measurement_json(total(s));
+    const bool calibrated = settings.value("calibrated_attacker", false);
+    nlohmann::json method = measurement_json(total(s), calibrated);
     method["name"] = names[s];
     method["scheme"] = schemes[s].to_json();
     nlohmann::json per_image = nlohmann::json::array();
     for (size_t i = 0; i < images.size(); ++i) {
-      nlohmann::json entry = measurement_json(measurements[i][s]);
+      nlohmann::json entry = measurement_json(measurements[i][s], calibrated);
       entry["image"] = images[i];
       per_image.push_back(entry);
     }
@@ -158,29 +224,44 @@ nlohmann::json PrivacyReport::to_json() const {
   return {{"obscura_version", OBSCURA_VERSION}, {"settings", settings}, {"images", images}, {"methods", methods}};
 }
 
+std::vector<FrontierPoint> PrivacyReport::frontier() const { return frontier_points(to_json(), recall); }
+
 std::string PrivacyReport::to_html() const {
+  const bool calibrated = settings.value("calibrated_attacker", false);
   std::string html =
       "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Obscura privacy report</title><style>"
       "body { font-family: system-ui, sans-serif; margin: 2em; color: #222; }"
       "table { border-collapse: collapse; margin: 1em 0; }"
       "th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: right; }"
       "th { background: #f3f3f3; } td:first-child { text-align: left; font-family: monospace; }"
+      ".examples { display: flex; flex-wrap: wrap; gap: 12px; }"
+      "figure { margin: 0; } figcaption { font-family: monospace; font-size: 12px; max-width: 480px; }"
       "</style></head><body>\n<h1>Privacy leakage per obfuscation</h1>\n";
   html += fmt::format(
-      "<p>{} images. Words drawn onto each image are read back by Tesseract; persons, vehicles and screens "
-      "(NanoDet-m) and faces (YuNet) found in the original are looked for again in the obfuscated image; a "
-      "simple attacker inverts blur (Wiener) and pixelization (bicubic). Lower is more private, except "
-      "bits per pixel, which is the stored size.</p>\n",
-      images.size());
+      "<p>{} images. Words drawn onto each image (upright on plain ground as signs, and warped onto the photo's "
+      "surfaces) are read back by {}; persons, vehicles and screens (NanoDet-m) and faces (YuNet) found in the "
+      "original are looked for again in the obfuscated image; a simple attacker inverts blur (Wiener) and "
+      "pixelization (bicubic). Lower is more private, except bits per pixel, which is the stored size.</p>\n",
+      images.size(),
+      calibrated ? "the calibrated attacker (PP-OCRv4 text lines, Tesseract per line at several scales, modes and "
+                   "both polarities, on the received image and on the renderings an attacker would make of it) and "
+                   "by the old one (Tesseract's sparse reading of the whole image)"
+                 : "Tesseract (sparse reading of the whole image)");
+  html += "<table><tr><th>method</th>";
+  if (calibrated) html += "<th>words read (calibrated)</th><th>within 1 edit</th><th>signs</th><th>surfaces</th>";
   html +=
-      "<table><tr><th>method</th><th>words read</th><th>within 1 edit</th>"
+      "<th>words read (old)</th><th>within 1 edit</th>"
       "<th>persons</th><th>vehicles</th><th>screens</th><th>faces</th>"
       "<th>attack</th><th>PSNR dB</th><th>SSIM</th><th>bits / pixel</th></tr>\n";
   for (size_t s = 0; s < schemes.size(); ++s) {
     const PrivacyMeasurement m = total(s);
     html += "<tr><td>" + html_escape(names[s]) + "</td>";
-    html += fmt::format("<td>{}/{} ({:.0f}%)</td><td>{:.0f}%</td>", m.text.exact, m.text.rendered,
-                        100 * m.text.exact_fraction(), 100 * m.text.within_one_fraction());
+    if (calibrated) {
+      const TextLeakage& t = m.text_calibrated;
+      html += words_cell(t) + kind_cell(t.exact - t.surface_exact, t.rendered - t.surface_rendered) +
+              kind_cell(t.surface_exact, t.surface_rendered);
+    }
+    html += words_cell(m.text);
     for (const std::string& category : privacy_categories()) {
       const CategoryLeakage& c = m.objects.at(category);
       html += c.original ? fmt::format("<td>{}/{}</td>", c.recalled, c.original) : std::string("<td>&ndash;</td>");
@@ -191,6 +272,39 @@ std::string PrivacyReport::to_html() const {
   html += "</table>\n<p>Objects: found again / found in the original (IoU &ge; " +
           fmt::format("{}", settings.value("min_iou", 0.5)) +
           "). PSNR and SSIM: the attacker's reconstruction against the input with its words.</p>\n";
+  const std::vector<FrontierPoint> points = frontier();
+  if (!points.empty()) {
+    html += "<h2>Privacy and utility</h2>\n<p>Localization recall (from the <code>eval</code> outputs given with "
+            "<code>--recall</code>) against what leaks. Up and to the left is better.</p>\n" +
+            frontier_svg(points);
+  }
+  if (!examples.empty()) {
+    html += "<h2>Examples</h2>\n<p>The image with its words (yellow), then each scheme's output as the attacker "
+            "received it, with what the calibrated attacker read: <span style=\"color:#0a0\">green</span> where "
+            "it is a drawn word, <span style=\"color:#d00\">red</span> otherwise.</p>\n";
+  }
+  for (const PrivacyExample& example : examples) {
+    html += "<h3>" + html_escape(example.image) + "</h3>\n<div class=\"examples\">";
+    std::vector<Overlay> truth;
+    for (const RenderedWord& word : example.words) {
+      truth.push_back({scaled(word.box, example.scale), word.text + (word.on_surface ? " (surface)" : ""), "#fd0"});
+    }
+    const cv::Mat shown = decode_image(example.worded_jpeg, {}, example.image);
+    html += "<figure>" + figure_svg(example.worded_jpeg, shown.size(), truth) +
+            fmt::format("<figcaption>with its {} words</figcaption></figure>", example.words.size());
+    for (size_t s = 0; s < schemes.size() && s < example.received_jpeg.size(); ++s) {
+      std::vector<Overlay> reads;
+      for (const AttackerRead& read : example.reads[s]) {
+        const bool right = reads_rendered_word(read.word, example.words);
+        reads.push_back({scaled(read.word.box, example.scale), read.word.text, right ? "#0c0" : "#f22"});
+      }
+      const TextLeakage& t = example.leakage[s];
+      html += "<figure>" + figure_svg(example.received_jpeg[s], shown.size(), reads) +
+              fmt::format("<figcaption>{}: {} of {} words read</figcaption></figure>", html_escape(names[s]), t.exact,
+                          t.rendered);
+    }
+    html += "</div>\n";
+  }
   html += "<h2>Settings</h2>\n<pre>" + html_escape(settings.dump(2)) + "</pre>\n</body></html>\n";
   return html;
 }
@@ -223,8 +337,12 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
       generates_labels ? make_obfuscator(ObfuscationScheme::parse("segment(granularity=fine,render=masks)"), options.models_dir)
                        : nullptr;
   const TextRecognizer ocr(options.ocr);
+  const std::unique_ptr<TextAttacker> attacker =
+      options.calibrated_attacker ? std::make_unique<TextAttacker>(options.models_dir, options.ocr, options.attacker)
+                                  : nullptr;
   const PrivateObjectDetector detector(options.models_dir);
-
+  const size_t example_count = std::min(inputs.size(), static_cast<size_t>(options.example_images));
+  report.examples.resize(example_count);
 
   report.measurements.assign(inputs.size(), std::vector<PrivacyMeasurement>(report.schemes.size()));
   std::mutex progress_mutex;
@@ -247,6 +365,13 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
         write_image(target, labels16, ImageFormat::png);
       }
       const std::vector<Detection> original_objects = detector.detect(worded.image);
+      PrivacyExample* example = i < example_count ? &report.examples[i] : nullptr;
+      if (example) {
+        example->image = input.name;
+        example->scale = std::min(1.0, static_cast<double>(options.example_side) / std::max(image.cols, image.rows));
+        example->worded_jpeg = example_jpeg(worded.image, example->scale);
+        example->words = worded.words;
+      }
       for (size_t s = 0; s < report.schemes.size(); ++s) {
         const ObfuscatedImage obfuscated = obfuscators[s]->apply(worded.image, context);
         const std::string bytes = encode_image(obfuscated.image, auto_image_format(obfuscated));
@@ -254,6 +379,17 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
         PrivacyMeasurement& m = report.measurements[i][s];
         m.bits_per_pixel = 8.0 * bytes.size() / (static_cast<double>(received.cols) * received.rows);
         m.text = measure_text_leakage(worded.words, ocr.read(received));
+        if (attacker) {
+          const std::vector<AttackerRead> reads = attacker->read(received);
+          std::vector<RecognizedWord> words;
+          for (const AttackerRead& read : reads) words.push_back(read.word);
+          m.text_calibrated = measure_text_leakage(worded.words, words);
+          if (example) {
+            example->received_jpeg.push_back(example_jpeg(received, example->scale));
+            example->reads.push_back(reads);
+            example->leakage.push_back(m.text_calibrated);
+          }
+        }
         m.objects = measure_object_leakage(original_objects, detector.detect(received), options.min_iou);
         const Reconstruction reconstruction = invert_obfuscation(report.schemes[s], received, options.inversion);
         m.attack = reconstruction.attack;
@@ -273,15 +409,30 @@ PrivacyReport measure_privacy(const std::vector<PrivacyInput>& inputs, const Pri
     }
   });
 
+  report.recall = options.recall;
   report.settings = {{"seed", options.seed},
+                     {"calibrated_attacker", options.calibrated_attacker},
                      {"max_side", options.max_side},
                      {"min_iou", options.min_iou},
                      {"words",
                       {{"per_image", options.words.words},
                        {"min_height", options.words.min_height},
                        {"max_height", options.words.max_height},
-                       {"vocabulary_size", options.words.vocabulary.size()}}},
+                       {"vocabulary_size", options.words.vocabulary.size()},
+                       {"surface_fraction", options.words.surface_fraction},
+                       {"max_foreshortening", options.words.max_foreshortening},
+                       {"max_slope", options.words.max_slope},
+                       {"max_shear", options.words.max_shear},
+                       {"max_surface_deviation", options.words.max_surface_deviation}}},
                      {"ocr", {{"engine", "tesseract"}, {"language", options.ocr.language}, {"upscale", options.ocr.upscale}}},
+                     {"attacker",
+                      {{"line_heights", options.attacker.line_heights},
+                       {"page_modes", options.attacker.page_modes},
+                       {"max_lines", options.attacker.max_lines},
+                       {"agreeing_reads", options.attacker.agreeing_reads},
+                       {"agreement_confidence", options.attacker.agreement_confidence},
+                       {"renderings", options.attacker.renderings},
+                       {"whole_image", options.attacker.whole_image}}},
                      {"wiener_noise_to_signal", options.inversion.noise_to_signal}};
   nlohmann::json fonts = nlohmann::json::array();
   for (const fs::path& font : options.words.fonts) fonts.push_back(font.filename().string());
@@ -293,6 +444,8 @@ void write_privacy_report(const PrivacyReport& report, const fs::path& dir) {
   fs::create_directories(dir);
   write_file_atomic(dir / "privacy.json", report.to_json().dump(2) + "\n");
   write_file_atomic(dir / "privacy.html", report.to_html());
+  const std::vector<FrontierPoint> points = report.frontier();
+  if (!points.empty()) write_file_atomic(dir / "frontier.svg", frontier_svg(points));
 }
 
 }  // namespace obscura

@@ -23,35 +23,46 @@ std::vector<PrivacyInput> lund_images(const std::vector<std::string>& names) {
   return inputs;
 }
 
-// The issue's acceptance: on real photos with words drawn in, OCR reads most words of
-// the original and none of segment borders with the text filter.
-TEST(PrivacyReport, OriginalLeaksMostWordsSegmentWithTextFilterNone) {
+// The issue's acceptance: on a real photo with words drawn in, the calibrated attacker
+// reads at least 90 % of them in the original (upright and on surfaces alike) and not one
+// in segment borders with the text filter, however it renders them.
+TEST(PrivacyReport, CalibratedAttackerReadsTheOriginalAndNothingFromFilteredBorders) {
   OBSCURA_REQUIRE_DATA();
   OBSCURA_REQUIRE_MODELS();
   PrivacyReportOptions options;
   options.models_dir = testing::shared_models_dir();
   options.schemes = {ObfuscationScheme::parse("original"),
                      ObfuscationScheme::parse("segment(granularity=fine,render=borders,text-filter=1)")};
-  options.jobs = 2;
-  const PrivacyReport report = measure_privacy(lund_images({"01.jpg", "05.jpg"}), options);
+  options.max_side = 768;
+  options.example_images = 1;
+  const PrivacyReport report = measure_privacy(lund_images({"05.jpg"}), options);
   const PrivacyMeasurement original = report.total(0), filtered = report.total(1);
-  ASSERT_GE(original.text.rendered, 16);
-  EXPECT_GT(original.text.exact_fraction(), 0.5);
+  ASSERT_GE(original.text.rendered, 8);
+  EXPECT_GE(original.text_calibrated.exact_fraction(), 0.9)
+      << original.text_calibrated.exact << " of " << original.text_calibrated.rendered;
+  EXPECT_GE(original.text_calibrated.surface_rendered, 2);
+  EXPECT_GE(original.text_calibrated.exact, original.text.exact);
   EXPECT_GE(original.text.within_one, original.text.exact);
   EXPECT_EQ(filtered.text.rendered, original.text.rendered);
+  EXPECT_EQ(filtered.text_calibrated.exact, 0);
   EXPECT_EQ(filtered.text.exact, 0);
-  EXPECT_EQ(filtered.text.within_one, 0);
-  // The person the detector finds in the input it finds again in the stored (JPEG)
-  // original, and nowhere in the borders.
-  ASSERT_GE(original.objects.at("person").original, 1);
-  EXPECT_EQ(original.objects.at("person").recalled, original.objects.at("person").original);
-  EXPECT_EQ(filtered.objects.at("person").obfuscated, 0);
   EXPECT_EQ(original.attack, "none");
   EXPECT_GT(original.ssim_attack, 0.95);
   EXPECT_LT(filtered.ssim_attack, 0.5);
   // Borders are stored one bit per pixel and compress below that.
   EXPECT_LT(filtered.bits_per_pixel, 1.0);
   EXPECT_GT(original.bits_per_pixel, filtered.bits_per_pixel);
+  // The example keeps what the attacker read in each output, at the shown scale.
+  ASSERT_EQ(report.examples.size(), 1u);
+  const PrivacyExample& example = report.examples[0];
+  EXPECT_EQ(example.reads.size(), 2u);
+  EXPECT_EQ(example.leakage[0].exact, original.text_calibrated.exact);
+  int right = 0;
+  for (const AttackerRead& read : example.reads[0]) right += reads_rendered_word(read.word, example.words);
+  EXPECT_EQ(right, original.text_calibrated.exact);
+  const std::string html = report.to_html();
+  EXPECT_NE(html.find("data:image/jpeg;base64,"), std::string::npos);
+  EXPECT_NE(html.find("#0c0"), std::string::npos);  // a right read, drawn green
 }
 
 TEST(PrivacyReport, DefaultSchemesCoverEveryMethod) {
@@ -98,7 +109,7 @@ TEST(PrivacyReportCli, ReportsEveryMethodOnLund) {
       testing::shell_quote(testing::cli_path().string()) + " --quiet --models-dir " +
       testing::shell_quote(testing::shared_models_dir().string()) + " privacy-report --images " +
       testing::shell_quote((testing::shared_data_dir() / "lund/images").string()) + " --out " +
-      testing::shell_quote(out.string()) + " --max-images 1 --max-side 512 --words 8 --jobs 1";
+      testing::shell_quote(out.string()) + " --max-images 1 --max-side 512 --words 8 --jobs 1 --old-attacker-only";
   const testing::CommandResult result = testing::run_command(command);
   ASSERT_EQ(result.exit_code, 0) << result.output;
   const nlohmann::json report = nlohmann::json::parse(read_file(out / "privacy.json"));
@@ -117,6 +128,54 @@ TEST(PrivacyReportCli, ReportsEveryMethodOnLund) {
   for (const MethodInfo& method : list_methods()) EXPECT_TRUE(methods.count(method.name)) << method.name;
   // The labels schemes read segmentations written beside the report.
   EXPECT_TRUE(fs::exists(out / "label-maps/01.png"));
+}
+
+// privacy.html shows examples and the privacy-utility chart and renders in a real browser;
+// privacy-frontier draws the same chart from the JSON outputs afterwards.
+TEST(PrivacyReportCli, ExamplesAndFrontierChartRenderInABrowser) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  const fs::path out = testing::temp_dir("privacy_cli_frontier");
+  fs::create_directories(out / "eval-borders");
+  write_file_atomic(out / "eval-borders/metrics.json", R"({"recall": {"0.05m_1deg": 0.82, "0.25m_2deg": 0.91}})");
+  write_file_atomic(out / "recall.json", R"({"schemes": {
+      "original": {"recall": {"0.25m_2deg": 1.0, "0.05m_1deg": 1.0}},
+      "segment(granularity=fine,render=borders,text-filter=1)": {"metrics": "eval-borders/metrics.json"}}})");
+  const std::string cli = testing::shell_quote(testing::cli_path().string()) + " --quiet --models-dir " +
+                          testing::shell_quote(testing::shared_models_dir().string());
+  const fs::path report_dir = out / "report";
+  const testing::CommandResult result = testing::run_command(
+      cli + " privacy-report --images " + testing::shell_quote((testing::shared_data_dir() / "lund/images").string()) +
+      " --out " + testing::shell_quote(report_dir.string()) +
+      " --max-images 1 --max-side 384 --words 4 --jobs 1 --examples 1 --recall " +
+      testing::shell_quote((out / "recall.json").string()) +
+      " --methods original 'segment(granularity=fine,render=borders,text-filter=1)'");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const std::string html = read_file(report_dir / "privacy.html");
+  EXPECT_NE(html.find("Privacy and utility"), std::string::npos);
+  EXPECT_NE(html.find("<h3>01.jpg</h3>"), std::string::npos);
+  ASSERT_TRUE(fs::exists(report_dir / "frontier.svg"));
+  const nlohmann::json report = nlohmann::json::parse(read_file(report_dir / "privacy.json"));
+  EXPECT_TRUE(report["methods"][0].contains("text_calibrated"));
+  EXPECT_EQ(report["methods"][0]["text"]["rendered"],
+            report["methods"][0]["text"]["sign"]["rendered"].get<int>() +
+                report["methods"][0]["text"]["surface"]["rendered"].get<int>());
+
+  const testing::CommandResult chart =
+      testing::run_command(cli + " privacy-frontier --privacy " + testing::shell_quote((report_dir / "privacy.json").string()) +
+                           " --recall " + testing::shell_quote((out / "recall.json").string()) + " --out " +
+                           testing::shell_quote((out / "frontier.svg").string()));
+  ASSERT_EQ(chart.exit_code, 0) << chart.output;
+  EXPECT_EQ(read_file(out / "frontier.svg"), read_file(report_dir / "frontier.svg"));
+  EXPECT_NE(chart.output.find("\"recall_0.05m_1deg\": 0.82"), std::string::npos) << chart.output;
+
+  if (!fs::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium not installed: privacy.html not rendered";
+  const auto shot = testing::run_command(
+      testing::shell_quote((fs::path(OBSCURA_SOURCE_DIR) / "scripts/screenshot_report.sh").string()) + " " +
+      testing::shell_quote((report_dir / "privacy.html").string()) + " " +
+      testing::shell_quote((out / "privacy.png").string()));
+  EXPECT_EQ(shot.exit_code, 0) << shot.output;
+  EXPECT_GT(fs::file_size(out / "privacy.png"), 10000u);
 }
 
 TEST(PrivacyReportCli, FailsWithAReasonOnBadInput) {

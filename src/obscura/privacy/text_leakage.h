@@ -12,6 +12,11 @@ struct TextLeakage {
   int rendered = 0;
   int exact = 0;       // read exactly (after normalize_word)
   int within_one = 0;  // read within edit distance 1 (exact reads included)
+  // The same for the words drawn on surfaces (WordRenderingOptions::surface_fraction),
+  // which the counts above include; the rest were drawn as signs.
+  int surface_rendered = 0;
+  int surface_exact = 0;
+  int surface_within_one = 0;
 
   double exact_fraction() const { return rendered ? static_cast<double>(exact) / rendered : 0.0; }
   double within_one_fraction() const { return rendered ? static_cast<double>(within_one) / rendered : 0.0; }
@@ -23,5 +28,8 @@ struct TextLeakage {
 // edit. Position matters, so a word read elsewhere in the photo does not count.
 TextLeakage measure_text_leakage(const std::vector<RenderedWord>& rendered,
                                  const std::vector<RecognizedWord>& recognized);
+
+// Whether a recognized word is exactly one of the rendered words, by the same rule.
+bool reads_rendered_word(const RecognizedWord& read, const std::vector<RenderedWord>& rendered);
 
 }  // namespace obscura

@@ -35,6 +35,21 @@ TEST(TextLeakage, TheBestOfSeveralReadsCounts) {
   EXPECT_DOUBLE_EQ(measure_text_leakage({}, {}).exact_fraction(), 0.0);
 }
 
+TEST(TextLeakage, SurfaceWordsAreCountedApart) {
+  RenderedWord on_wall = drawn("castle", {0, 0, 200, 50});
+  on_wall.on_surface = true;
+  const std::vector<RenderedWord> rendered = {on_wall, drawn("bridge", {0, 200, 200, 50})};
+  const TextLeakage leakage = measure_text_leakage(rendered, {read("castle", {0, 0, 200, 50}), read("bridqe", {0, 200, 200, 50})});
+  EXPECT_EQ(leakage.exact, 1);
+  EXPECT_EQ(leakage.within_one, 2);
+  EXPECT_EQ(leakage.surface_rendered, 1);
+  EXPECT_EQ(leakage.surface_exact, 1);
+  EXPECT_EQ(leakage.surface_within_one, 1);
+  EXPECT_TRUE(reads_rendered_word(read("Castle!", {10, 5, 180, 40}), rendered));
+  EXPECT_FALSE(reads_rendered_word(read("bridqe", {0, 200, 200, 50}), rendered));
+  EXPECT_FALSE(reads_rendered_word(read("castle", {0, 200, 200, 50}), rendered));
+}
+
 TEST(TextLeakage, Accumulates) {
   TextLeakage total{4, 2, 3};
   total += TextLeakage{6, 1, 1};

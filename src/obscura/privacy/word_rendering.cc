@@ -31,6 +31,29 @@ cv::Mat draw_word_coverage(cv::freetype::FreeType2& font, const std::string& tex
   return ink.area() > 0 ? coverage(ink).clone() : cv::Mat();
 }
 
+// The word's coverage warped as lettering on a plane seen at an angle: one end nearer
+// (taller) than the other, the baseline sloping, the letters leaning.
+cv::Mat warp_onto_surface(const cv::Mat& coverage, const WordRenderingOptions& options, Random& random) {
+  const float w = static_cast<float>(coverage.cols), h = static_cast<float>(coverage.rows);
+  const double f = random.uniform(-options.max_foreshortening, options.max_foreshortening);
+  const float far_end = static_cast<float>(f >= 0 ? 1 + f : 1 / (1 - f));
+  const float slope = static_cast<float>(random.uniform(-options.max_slope, options.max_slope));
+  const float shear = static_cast<float>(random.uniform(-options.max_shear, options.max_shear));
+  const auto place = [&](float x, float y, float end_height) {
+    const float dy = (y - h / 2) * end_height;  // from the baseline's middle
+    return cv::Point2f(x - shear * dy, h / 2 + dy + slope * x);
+  };
+  const cv::Point2f from[4] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+  cv::Point2f to[4] = {place(0, 0, 1), place(w, 0, far_end), place(w, h, far_end), place(0, h, 1)};
+  const cv::Rect bounds = cv::boundingRect(std::vector<cv::Point2f>(to, to + 4));
+  for (cv::Point2f& p : to) p -= cv::Point2f(static_cast<float>(bounds.x), static_cast<float>(bounds.y));
+  cv::Mat warped;
+  cv::warpPerspective(coverage, warped, cv::getPerspectiveTransform(from, to), bounds.size(), cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, cv::Scalar(0));
+  const cv::Rect ink = cv::boundingRect(warped);
+  return ink.area() > 0 ? warped(ink).clone() : cv::Mat();
+}
+
 bool overlaps_any(const cv::Rect& box, const std::vector<RenderedWord>& placed) {
   for (const RenderedWord& word : placed) {
     // Keep a gap of a quarter of the taller word, so that OCR sees separate words.
@@ -65,6 +88,14 @@ void WordRenderingOptions::check() const {
   if (attempts_per_word < 1) fail("word rendering: attempts_per_word must be >= 1");
   if (!(max_background_deviation > 0)) fail("word rendering: max_background_deviation must be positive");
   if (!(min_contrast >= 0 && min_contrast <= 200)) fail("word rendering: min_contrast {} must be 0..200", min_contrast);
+  if (!(surface_fraction >= 0 && surface_fraction <= 1)) fail("word rendering: surface_fraction {} must be 0..1", surface_fraction);
+  if (!(max_foreshortening >= 0 && max_foreshortening <= 1)) {
+    fail("word rendering: max_foreshortening {} must be 0..1", max_foreshortening);
+  }
+  if (!(max_slope >= 0 && max_slope <= 1)) fail("word rendering: max_slope {} must be 0..1", max_slope);
+  if (!(max_shear >= 0 && max_shear <= 1)) fail("word rendering: max_shear {} must be 0..1", max_shear);
+  if (!(max_surface_deviation > 0)) fail("word rendering: max_surface_deviation must be positive");
+  if (!(surface_texture >= 0 && surface_texture <= 1)) fail("word rendering: surface_texture {} must be 0..1", surface_texture);
   if (vocabulary.empty()) fail("word rendering: vocabulary is empty");
   for (const std::string& word : vocabulary) {
     if (word.empty() || word.find_first_of(" \t\n") != std::string::npos) {
@@ -97,7 +128,9 @@ RenderedText render_words(const cv::Mat& input, const WordRenderingOptions& opti
     const uint32_t font_index = random.uniform_index(static_cast<uint32_t>(fonts.size()));
     const int height = options.min_height +
                        static_cast<int>(random.uniform_index(static_cast<uint32_t>(options.max_height - options.min_height + 1)));
-    const cv::Mat coverage = draw_word_coverage(*fonts[font_index], text, height);
+    const bool on_surface = random.uniform() < options.surface_fraction;
+    cv::Mat coverage = draw_word_coverage(*fonts[font_index], text, height);
+    if (on_surface && !coverage.empty()) coverage = warp_onto_surface(coverage, options, random);
     if (coverage.empty() || coverage.cols >= result.image.cols || coverage.rows >= result.image.rows) continue;
     for (int attempt = 0; attempt < options.attempts_per_word; ++attempt) {
       const cv::Rect box(static_cast<int>(random.uniform_index(static_cast<uint32_t>(result.image.cols - coverage.cols))),
@@ -106,21 +139,25 @@ RenderedText render_words(const cv::Mat& input, const WordRenderingOptions& opti
       if (overlaps_any(box, result.words)) continue;
       cv::Scalar mean, deviation;
       cv::meanStdDev(grey(box), mean, deviation);
-      if (deviation[0] > options.max_background_deviation) continue;
+      if (deviation[0] > (on_surface ? options.max_surface_deviation : options.max_background_deviation)) continue;
       const bool dark = mean[0] >= 128;
       // Not pure black or white, so that the ink is not trivially separable by value.
       const double ink = dark ? 20 + 30 * random.uniform() : 205 + 30 * random.uniform();
       if (std::abs(ink - mean[0]) < options.min_contrast) continue;
+      // Paint on a surface lets the ground's texture show through a little.
+      const double texture = on_surface ? options.surface_texture : 0.0;
       cv::Mat region = result.image(box);
+      const cv::Mat ground = grey(box);
       for (int y = 0; y < box.height; ++y) {
         for (int x = 0; x < box.width; ++x) {
           const double alpha = coverage.at<uint8_t>(y, x) / 255.0;
           if (alpha == 0) continue;
+          const double painted = ink + texture * (ground.at<uint8_t>(y, x) - mean[0]);
           cv::Vec3b& pixel = region.at<cv::Vec3b>(y, x);
-          for (int c = 0; c < 3; ++c) pixel[c] = cv::saturate_cast<uint8_t>(alpha * ink + (1 - alpha) * pixel[c]);
+          for (int c = 0; c < 3; ++c) pixel[c] = cv::saturate_cast<uint8_t>(alpha * painted + (1 - alpha) * pixel[c]);
         }
       }
-      result.words.push_back({text, box, height, dark, options.fonts[font_index].filename().string()});
+      result.words.push_back({text, box, height, dark, options.fonts[font_index].filename().string(), on_surface});
       break;
     }
   }

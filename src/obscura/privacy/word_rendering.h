@@ -23,6 +23,18 @@ struct WordRenderingOptions {
   // from its mean by at least `min_contrast` grey levels.
   double max_background_deviation = 32;
   double min_contrast = 110;
+  // Words drawn on the photo's own surfaces, as painted lettering on a facade: this
+  // fraction of the words is warped by a random homography (perspective foreshortening
+  // of one end by up to `max_foreshortening`, a baseline slope up to `max_slope`, letters
+  // leaning by a shear up to `max_shear`) and painted over textured ground (deviation up
+  // to `max_surface_deviation`), keeping `surface_texture` of the ground's variation
+  // under the ink. The rest are drawn upright on plain ground, as on a sign.
+  double surface_fraction = 0.5;
+  double max_foreshortening = 0.3;
+  double max_slope = 0.15;
+  double max_shear = 0.3;
+  double max_surface_deviation = 48;
+  double surface_texture = 0.5;
 
   // Throws naming the field; a missing font names the Debian package that ships it.
   void check() const;
@@ -39,6 +51,7 @@ struct RenderedWord {
   int height = 0;    // the font height it was drawn at
   bool dark = false; // dark ink on a light background, or light on dark
   std::string font;  // file name of the font
+  bool on_surface = false;  // warped onto a surface rather than drawn upright on a sign
 };
 
 struct RenderedText {

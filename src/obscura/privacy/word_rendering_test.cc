@@ -37,8 +37,8 @@ TEST(WordRendering, PlacesLegibleNonOverlappingWordsInsideTheImage) {
     EXPECT_EQ(word.box & frame, word.box) << word.text;
     EXPECT_GE(word.height, options.min_height);
     EXPECT_LE(word.height, options.max_height);
-    // Ink is at most as tall as the font's full height (ascender to descender).
-    EXPECT_LE(word.box.height, word.height * 1.3) << word.text;
+    // Upright ink is at most as tall as the font's full height (ascender to descender).
+    if (!word.on_surface) EXPECT_LE(word.box.height, word.height * 1.3) << word.text;
     EXPECT_NE(std::find(options.vocabulary.begin(), options.vocabulary.end(), word.text), options.vocabulary.end());
     for (size_t j = i + 1; j < rendered.words.size(); ++j) EXPECT_EQ((word.box & rendered.words[j].box).area(), 0);
     // The ink changed the pixels under the word's box, and nowhere else.
@@ -72,6 +72,39 @@ TEST(WordRendering, SameSeedSameWordsOtherSeedOthers) {
   for (const RenderedWord& word : a.words) EXPECT_TRUE(word.dark);
 }
 
+// Surface words are warped (their ink box is not the upright word's), sign words are not,
+// and the fraction asked for decides how many of each are drawn.
+TEST(WordRendering, SurfaceWordsAreWarpedOntoTheirGround) {
+  REQUIRE_FONTS();
+  const cv::Mat image(900, 1200, CV_8UC3, cv::Scalar(200, 205, 210));
+  WordRenderingOptions options;
+  options.words = 16;
+  options.surface_fraction = 1;
+  options.max_foreshortening = 0.3;
+  options.max_slope = 0.15;
+  options.max_shear = 0.3;
+  const RenderedText surface = render_words(image, options, 4);
+  options.surface_fraction = 0;
+  const RenderedText signs = render_words(image, options, 4);
+  ASSERT_GE(surface.words.size(), 10u);
+  ASSERT_GE(signs.words.size(), 10u);
+  int taller = 0;
+  for (const RenderedWord& word : surface.words) {
+    EXPECT_TRUE(word.on_surface);
+    // A sloping baseline or a nearer end makes the box taller than upright letters.
+    if (word.box.height > word.height * 1.3) ++taller;
+  }
+  for (const RenderedWord& word : signs.words) EXPECT_FALSE(word.on_surface);
+  EXPECT_GE(taller, 2);
+  // A ground with texture takes surface words (deviation up to 48) but not signs (32).
+  cv::Mat textured(600, 800, CV_8UC3);
+  cv::randn(textured, cv::Scalar::all(200), cv::Scalar::all(40));
+  options.surface_fraction = 1;
+  EXPECT_GE(render_words(textured, options, 2).words.size(), 4u);
+  options.surface_fraction = 0;
+  EXPECT_TRUE(render_words(textured, options, 2).words.empty());
+}
+
 TEST(WordRendering, NoWordOnABackgroundWithoutContrast) {
   REQUIRE_FONTS();
   // Mid grey: neither dark nor light ink differs from it by the required contrast.
@@ -94,6 +127,12 @@ TEST(WordRendering, RejectsBadOptions) {
   EXPECT_THROW(render_words(image, options, 0), Error);
   options = {};
   options.vocabulary = {"two words"};
+  EXPECT_THROW(render_words(image, options, 0), Error);
+  options = {};
+  options.surface_fraction = 1.5;
+  EXPECT_THROW(render_words(image, options, 0), Error);
+  options = {};
+  options.max_shear = -0.1;
   EXPECT_THROW(render_words(image, options, 0), Error);
 }
 

@@ -1,0 +1,272 @@
+#include "obscura/privacy/text_attacker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "obscura/features/binary_rendering.h"
+#include "obscura/io/image_codec.h"
+#include "obscura/privacy/edit_distance.h"
+#include "obscura/util/error.h"
+
+namespace obscura {
+namespace {
+
+cv::Mat to_grey(const cv::Mat& image) {
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+    fail("text attacker: expected an 8-bit grey or BGR image");
+  }
+  if (image.channels() == 1) return image;
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+// Segment masks: nearly every pixel has the colour of its right neighbour.
+bool is_piecewise_constant(const cv::Mat& image) {
+  if (image.cols < 2) return false;
+  const cv::Rect left(0, 0, image.cols - 1, image.rows), right(1, 0, image.cols - 1, image.rows);
+  cv::Mat differs;
+  if (image.channels() == 3) {
+    cv::Mat diff;
+    cv::absdiff(image(left), image(right), diff);
+    cv::Mat flat = diff.reshape(1, static_cast<int>(diff.total()));
+    cv::reduce(flat, differs, 1, cv::REDUCE_MAX);
+  } else {
+    cv::absdiff(image(left), image(right), differs);
+  }
+  return cv::countNonZero(differs) < 0.1 * static_cast<double>(left.area());
+}
+
+// Ink black on white, with every enclosed non-ink region of at most max_area pixels
+// made ink: a letter whose outline is a segment border becomes a solid letter again.
+cv::Mat filled(const cv::Mat& two_valued, double max_area) {
+  const cv::Mat dark = two_valued < 128;
+  const bool ink_is_dark = 2 * cv::countNonZero(dark) <= static_cast<int>(two_valued.total());
+  const cv::Mat not_ink = ink_is_dark ? ~dark : dark;
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(not_ink, labels, stats, centroids, 4, CV_32S);
+  std::vector<uint8_t> fill(count, 0);
+  for (int k = 1; k < count; ++k) {
+    const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    const bool touches_edge = x == 0 || y == 0 || x + w == two_valued.cols || y + h == two_valued.rows;
+    fill[k] = !touches_edge && stats.at<int>(k, cv::CC_STAT_AREA) <= max_area;
+  }
+  cv::Mat out(two_valued.size(), CV_8UC1);
+  for (int y = 0; y < out.rows; ++y) {
+    const int* label = labels.ptr<int>(y);
+    uint8_t* row = out.ptr<uint8_t>(y);
+    for (int x = 0; x < out.cols; ++x) row[x] = (label[x] == 0 || fill[label[x]]) ? 0 : 255;
+  }
+  return out;
+}
+
+struct LineFrame {
+  cv::Mat to_crop;  // 2x3 affine: image -> cut-out line
+  cv::Size size;
+};
+
+// The detected quadrilateral as an upright line: its long side runs left to right.
+LineFrame line_frame(const std::vector<cv::Point2f>& quad, int height) {
+  cv::Point2f centre(0, 0);
+  for (const cv::Point2f& p : quad) centre += p * 0.25f;
+  cv::Point2f a = quad[1] - quad[0], b = quad[2] - quad[1];
+  const double la = std::hypot(a.x, a.y), lb = std::hypot(b.x, b.y);
+  cv::Point2f along = lb >= la ? b : a;
+  double length = std::max(la, lb), thickness = std::min(la, lb);
+  if (along.x < 0 || (along.x == 0 && along.y < 0)) along = -along;
+  const cv::Point2f u = along * static_cast<float>(1.0 / std::max(1e-6, std::hypot(static_cast<double>(along.x), static_cast<double>(along.y))));
+  const cv::Point2f v(-u.y, u.x);  // downwards when u points right
+  // A little room around the letters: Tesseract misreads glyphs that touch the edge.
+  thickness = std::max(thickness, 4.0) * 1.2;
+  length += 0.2 * thickness;
+  const cv::Point2f tl = centre - u * static_cast<float>(length / 2) - v * static_cast<float>(thickness / 2);
+  const cv::Point2f tr = tl + u * static_cast<float>(length);
+  const cv::Point2f bl = tl + v * static_cast<float>(thickness);
+  const double scale = height / thickness;
+  LineFrame frame;
+  frame.size = cv::Size(std::max(8, static_cast<int>(std::lround(length * scale))), height);
+  const cv::Point2f from[3] = {tl, tr, bl};
+  const cv::Point2f to[3] = {{0, 0}, {static_cast<float>(frame.size.width), 0}, {0, static_cast<float>(height)}};
+  frame.to_crop = cv::getAffineTransform(from, to);
+  return frame;
+}
+
+cv::Rect box_in_image(const cv::Rect& box, const cv::Mat& from_crop) {
+  std::vector<cv::Point2f> corners = {{float(box.x), float(box.y)},
+                                      {float(box.x + box.width), float(box.y)},
+                                      {float(box.x), float(box.y + box.height)},
+                                      {float(box.x + box.width), float(box.y + box.height)}};
+  cv::transform(corners, corners, from_crop);
+  return cv::boundingRect(corners);
+}
+
+double overlap_of_smaller(const cv::Rect& a, const cv::Rect& b) {
+  const double smaller = std::min(a.area(), b.area());
+  return smaller > 0 ? (a & b).area() / smaller : 0.0;
+}
+
+std::string normalized_line(const std::vector<RecognizedWord>& words, float* mean_confidence) {
+  std::string text;
+  double confidence = 0;
+  int n = 0;
+  for (const RecognizedWord& word : words) {
+    const std::string normal = normalize_word(word.text);
+    if (normal.empty()) continue;
+    if (!text.empty()) text += ' ';
+    text += normal;
+    confidence += word.confidence;
+    ++n;
+  }
+  *mean_confidence = n ? static_cast<float>(confidence / n) : 0.0f;
+  return text;
+}
+
+}  // namespace
+
+void TextAttackerOptions::check() const {
+  if (line_heights.empty()) fail("text attacker: line_heights is empty");
+  for (int h : line_heights) {
+    if (h < 16 || h > 256) fail("text attacker: line height {} must be 16..256", h);
+  }
+  if (page_modes.empty()) fail("text attacker: page_modes is empty");
+  if (max_lines < 1) fail("text attacker: max_lines {} must be >= 1", max_lines);
+  if (agreeing_reads < 1) fail("text attacker: agreeing_reads {} must be >= 1", agreeing_reads);
+  if (!(agreement_confidence >= 0 && agreement_confidence <= 100)) {
+    fail("text attacker: agreement_confidence {} must be 0..100", agreement_confidence);
+  }
+  if (!(max_filled_fraction >= 0 && max_filled_fraction < 1)) {
+    fail("text attacker: max_filled_fraction {} must be in [0, 1)", max_filled_fraction);
+  }
+  detector.check();
+}
+
+std::vector<std::pair<std::string, cv::Mat>> attacker_renderings(const cv::Mat& received, double max_filled_fraction) {
+  const cv::Mat grey = to_grey(received);
+  std::vector<std::pair<std::string, cv::Mat>> renderings = {{"received", grey}};
+  const double max_area = max_filled_fraction * static_cast<double>(grey.total());
+  // Strokes some 0.5 % of the image side thick: as wide as small letters' strokes.
+  const BinaryRenderingOptions distance{BinaryRendering::kDistance, 0.005};
+  if (is_two_valued(grey)) {
+    renderings.emplace_back("filled", filled(grey, max_area));
+    renderings.emplace_back("distance", render_for_extraction(grey, distance));
+  } else if (is_piecewise_constant(received)) {
+    // Saturating at one pixel: black on the boundaries, white elsewhere.
+    const cv::Mat boundaries = render_for_extraction(grey, {BinaryRendering::kBoundaries, 1.0 / 8192});
+    renderings.emplace_back("boundaries", boundaries);
+    renderings.emplace_back("boundaries-filled", filled(boundaries, max_area));
+  }
+  return renderings;
+}
+
+TextAttacker::TextAttacker(const std::filesystem::path& models_dir, const OcrOptions& ocr,
+                           const TextAttackerOptions& options)
+    : options_(options), recognizer_(ocr), detector_(models_dir, options.detector) {
+  options_.check();
+}
+
+std::vector<AttackerRead> TextAttacker::read_lines(const cv::Mat& rendering, const std::string& name) const {
+  cv::Mat bgr;
+  cv::cvtColor(rendering, bgr, cv::COLOR_GRAY2BGR);
+  std::vector<Detection> lines = detector_.detect(bgr);
+  if (lines.size() > static_cast<size_t>(options_.max_lines)) lines.resize(options_.max_lines);
+  std::vector<AttackerRead> reads;
+  for (const Detection& line : lines) {
+    if (line.points.size() != 4) continue;
+    struct Candidate {
+      double confidence_sum = 0;
+      int agreeing = 0;
+      float best = -1;
+      std::vector<AttackerRead> reads;
+    };
+    std::map<std::string, Candidate> candidates;
+    bool settled = false;
+    bool dark_first = true;
+    for (size_t h = 0; h < options_.line_heights.size() && !settled; ++h) {
+      const LineFrame frame = line_frame(line.points, options_.line_heights[h]);
+      cv::Mat crop;
+      cv::warpAffine(rendering, crop, frame.to_crop, frame.size, cv::INTER_CUBIC, cv::BORDER_REPLICATE);
+      if (h == 0) {
+        // Light ink on a dark ground shows as a dark rim around a brighter middle.
+        const int rim = std::max(1, frame.size.height / 8);
+        cv::Mat inner = crop(cv::Rect(rim, rim, std::max(1, crop.cols - 2 * rim), std::max(1, crop.rows - 2 * rim)));
+        const double whole = cv::mean(crop)[0], middle = cv::mean(inner)[0];
+        const double rim_mean = (whole * crop.total() - middle * inner.total()) / std::max<double>(1, crop.total() - inner.total());
+        dark_first = rim_mean >= middle;
+      }
+      const int pad = frame.size.height / 3;
+      cv::Mat from_crop;
+      cv::invertAffineTransform(frame.to_crop, from_crop);
+      for (int polarity = 0; polarity < 2 && !settled; ++polarity) {
+        const bool invert = (polarity == 0) != dark_first;
+        cv::Mat shown = invert ? cv::Mat(255 - crop) : crop;
+        const cv::Scalar ground = cv::mean(shown.row(0)) * 0.5 + cv::mean(shown.row(shown.rows - 1)) * 0.5;
+        cv::Mat padded;
+        cv::copyMakeBorder(shown, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, ground);
+        for (int mode : options_.page_modes) {
+          const std::vector<RecognizedWord> words = recognizer_.read(padded, mode, 1.0);
+          float confidence = 0;
+          const std::string text = normalized_line(words, &confidence);
+          if (text.empty()) continue;
+          Candidate& candidate = candidates[text];
+          candidate.confidence_sum += confidence;
+          if (confidence >= options_.agreement_confidence) ++candidate.agreeing;
+          if (confidence > candidate.best) {
+            candidate.best = confidence;
+            candidate.reads.clear();
+            const std::string source =
+                fmt::format("{}/{}px/psm{}/{}", name, options_.line_heights[h], mode, invert ? "inverted" : "as-is");
+            for (const RecognizedWord& word : words) {
+              if (normalize_word(word.text).empty()) continue;
+              const cv::Rect in_crop(word.box.x - pad, word.box.y - pad, word.box.width, word.box.height);
+              candidate.reads.push_back({{word.text, box_in_image(in_crop, from_crop), word.confidence}, source});
+            }
+          }
+          if (candidate.agreeing >= options_.agreeing_reads) {
+            settled = true;
+            break;
+          }
+        }
+      }
+    }
+    // The reading with the most confidence summed over configurations: agreement counts.
+    const Candidate* chosen = nullptr;
+    for (const auto& [text, candidate] : candidates) {
+      if (!chosen || candidate.confidence_sum > chosen->confidence_sum) chosen = &candidate;
+    }
+    if (chosen) reads.insert(reads.end(), chosen->reads.begin(), chosen->reads.end());
+  }
+  return reads;
+}
+
+std::vector<AttackerRead> TextAttacker::read(const cv::Mat& received) const {
+  std::vector<AttackerRead> all;
+  if (options_.whole_image) {
+    for (RecognizedWord& word : recognizer_.read(received)) {
+      if (!normalize_word(word.text).empty()) all.push_back({std::move(word), "sparse"});
+    }
+  }
+  std::vector<std::pair<std::string, cv::Mat>> renderings = {{"received", to_grey(received)}};
+  if (options_.renderings) renderings = attacker_renderings(received, options_.max_filled_fraction);
+  for (const auto& [name, rendering] : renderings) {
+    std::vector<AttackerRead> reads = read_lines(rendering, name);
+    all.insert(all.end(), std::make_move_iterator(reads.begin()), std::make_move_iterator(reads.end()));
+  }
+  // One reading per place: the most confident of those that overlap.
+  std::stable_sort(all.begin(), all.end(),
+                   [](const AttackerRead& a, const AttackerRead& b) { return a.word.confidence > b.word.confidence; });
+  std::vector<AttackerRead> kept;
+  for (AttackerRead& read : all) {
+    const bool covered = std::any_of(kept.begin(), kept.end(), [&](const AttackerRead& k) {
+      return overlap_of_smaller(k.word.box, read.word.box) > 0.5;
+    });
+    if (!covered) kept.push_back(std::move(read));
+  }
+  return kept;
+}
+
+}  // namespace obscura

@@ -1,0 +1,73 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "obscura/detection/text_detector.h"
+#include "obscura/privacy/ocr.h"
+
+namespace obscura {
+
+// The calibrated text attacker: it uses what an attacker holding the received image has.
+// The PP-OCRv4 detector finds text lines; each line is cut out along its rotated box,
+// scaled to a few letter heights and read by Tesseract in single-line and single-word
+// mode, in both polarities. Two-valued images (borders, edges) are also rendered as an
+// attacker would render them, with small enclosed regions filled (letters outlined by
+// borders become solid) and as a truncated distance transform (thin outlines become
+// thick strokes); piecewise-constant colour images (segment masks) also as their
+// boundaries. Tesseract's whole-image sparse reading (the old attacker) is one more
+// source. Where reads of several sources overlap, the most confident one is kept, so the
+// attacker commits to one reading per place rather than offering every guess.
+struct TextAttackerOptions {
+  // A cut-out line is scaled so that it is this many pixels tall (Tesseract reads letters
+  // some 20-40 px tall best; the line box is taller than its letters).
+  std::vector<int> line_heights = {40, 64};
+  // Tesseract page-segmentation modes tried per line: 7 one line, 8 one word.
+  std::vector<int> page_modes = {7, 8};
+  // The most text lines read per rendering, highest detector score first.
+  int max_lines = 48;
+  // Reading a line stops once this many configurations agree on its text, each with at
+  // least `agreement_confidence`.
+  int agreeing_reads = 2;
+  float agreement_confidence = 80;
+  // Enclosed regions up to this fraction of the image are filled in the filled rendering.
+  double max_filled_fraction = 0.002;
+  bool renderings = true;  // the filled / distance / boundary renderings
+  bool whole_image = true; // Tesseract's sparse reading of the whole image
+  TextDetectorOptions detector;
+  void check() const;
+};
+
+struct AttackerRead {
+  RecognizedWord word;
+  std::string source;  // "sparse" or "<rendering>/<height>px/psm<mode>/<polarity>"
+};
+
+class TextAttacker {
+ public:
+  // Loads the PP-OCRv4 detector from models_dir; throws naming what is missing.
+  TextAttacker(const std::filesystem::path& models_dir, const OcrOptions& ocr = {},
+               const TextAttackerOptions& options = {});
+
+  // 8-bit grey or BGR, as received. Thread-safe.
+  std::vector<AttackerRead> read(const cv::Mat& received) const;
+
+  const TextRecognizer& recognizer() const { return recognizer_; }
+
+ private:
+  std::vector<AttackerRead> read_lines(const cv::Mat& rendering, const std::string& name) const;
+
+  TextAttackerOptions options_;
+  TextRecognizer recognizer_;
+  TextDetector detector_;
+};
+
+// The renderings the attacker reads, by name: "received" always; for two-valued images
+// also "filled" and "distance"; for piecewise-constant colour images "boundaries" and
+// "boundaries-filled". 8-bit grey.
+std::vector<std::pair<std::string, cv::Mat>> attacker_renderings(const cv::Mat& received, double max_filled_fraction);
+
+}  // namespace obscura
