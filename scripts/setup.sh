@@ -21,7 +21,7 @@ packages=(
   libopencv-dev libopencv-contrib-dev
   libeigen3-dev libsqlite3-dev libcpp-httplib-dev nlohmann-json3-dev libcli11-dev
   libfmt-dev libspdlog-dev libpng-dev libjpeg-dev libzstd-dev libfaiss-dev libhdf5-dev
-  libtesseract-dev tesseract-ocr-eng fonts-dejavu-core fonts-dejavu-extra
+  libtesseract-dev tesseract-ocr-eng fonts-dejavu-core fonts-dejavu-extra wbritish chromium
   colmap darknet
 )
 

@@ -23,10 +23,10 @@ TEST(FrontierChart, JoinsRecallFilesAndMetricsWithThePrivacyReport) {
   fs::remove_all(dir);
   fs::create_directories(dir / "eval-borders");
   write_file_atomic(dir / "eval-borders/metrics.json", R"({"recall": {"0.05m_1deg": 0.8, "0.25m_2deg": 0.9, "1m_5deg": 0.95}})");
-  write_file_atomic(dir / "recall.json", R"({"schemes": {
+  write_file_atomic(dir / "recall.json", R"json({"schemes": {
       "segment(render=borders)": {"metrics": "eval-borders/metrics.json"},
       "original": {"recall": {"0.25m_2deg": 1.0, "0.05m_1deg": 1.0}, "source": "docs/accuracy.md"},
-      "not measured": {"recall": {"0.25m_2deg": 0.1, "0.05m_1deg": 0.0}}}})");
+      "not measured": {"recall": {"0.25m_2deg": 0.1, "0.05m_1deg": 0.0}}}})json");
   const auto recall = read_scheme_recall(dir / "recall.json");
   ASSERT_EQ(recall.size(), 3u);
   EXPECT_DOUBLE_EQ(recall.at("segment(render=borders)").fine, 0.8);

@@ -138,9 +138,9 @@ TEST(PrivacyReportCli, ExamplesAndFrontierChartRenderInABrowser) {
   const fs::path out = testing::temp_dir("privacy_cli_frontier");
   fs::create_directories(out / "eval-borders");
   write_file_atomic(out / "eval-borders/metrics.json", R"({"recall": {"0.05m_1deg": 0.82, "0.25m_2deg": 0.91}})");
-  write_file_atomic(out / "recall.json", R"({"schemes": {
+  write_file_atomic(out / "recall.json", R"json({"schemes": {
       "original": {"recall": {"0.25m_2deg": 1.0, "0.05m_1deg": 1.0}},
-      "segment(granularity=fine,render=borders,text-filter=1)": {"metrics": "eval-borders/metrics.json"}}})");
+      "segment(granularity=fine,render=borders,text-filter=1)": {"metrics": "eval-borders/metrics.json"}}})json");
   const std::string cli = testing::shell_quote(testing::cli_path().string()) + " --quiet --models-dir " +
                           testing::shell_quote(testing::shared_models_dir().string());
   const fs::path report_dir = out / "report";

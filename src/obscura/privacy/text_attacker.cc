@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 
 #include <fmt/format.h>
@@ -70,8 +71,9 @@ struct LineFrame {
   cv::Size size;
 };
 
-// The detected quadrilateral as an upright line: its long side runs left to right.
-LineFrame line_frame(const std::vector<cv::Point2f>& quad, int height) {
+// The detected quadrilateral as an upright line: its long side runs left to right, and
+// letters leaning by `shear` (horizontal shift per unit of height) are set upright.
+LineFrame line_frame(const std::vector<cv::Point2f>& quad, int height, double shear) {
   cv::Point2f centre(0, 0);
   for (const cv::Point2f& p : quad) centre += p * 0.25f;
   cv::Point2f a = quad[1] - quad[0], b = quad[2] - quad[1];
@@ -93,6 +95,15 @@ LineFrame line_frame(const std::vector<cv::Point2f>& quad, int height) {
   const cv::Point2f from[3] = {tl, tr, bl};
   const cv::Point2f to[3] = {{0, 0}, {static_cast<float>(frame.size.width), 0}, {0, static_cast<float>(height)}};
   frame.to_crop = cv::getAffineTransform(from, to);
+  if (shear != 0) {
+    // x' = x + shear * y + shift: leaning letters stand upright, all inside the crop.
+    const double shift = shear < 0 ? -shear * height : 0.0;
+    const cv::Mat unlean = (cv::Mat_<double>(3, 3) << 1, shear, shift, 0, 1, 0, 0, 0, 1);
+    cv::Mat affine = cv::Mat::eye(3, 3, CV_64F);
+    frame.to_crop.copyTo(affine.rowRange(0, 2));
+    frame.to_crop = cv::Mat(unlean * affine).rowRange(0, 2).clone();
+    frame.size.width += static_cast<int>(std::ceil(std::abs(shear) * height));
+  }
   return frame;
 }
 
@@ -133,6 +144,9 @@ void TextAttackerOptions::check() const {
   for (int h : line_heights) {
     if (h < 16 || h > 256) fail("text attacker: line height {} must be 16..256", h);
   }
+  for (double shear : shears) {
+    if (!(shear >= -1 && shear <= 1)) fail("text attacker: shear {} must be in [-1, 1]", shear);
+  }
   if (page_modes.empty()) fail("text attacker: page_modes is empty");
   if (max_lines < 1) fail("text attacker: max_lines {} must be >= 1", max_lines);
   if (agreeing_reads < 1) fail("text attacker: agreeing_reads {} must be >= 1", agreeing_reads);
@@ -141,6 +155,9 @@ void TextAttackerOptions::check() const {
   }
   if (!(max_filled_fraction >= 0 && max_filled_fraction < 1)) {
     fail("text attacker: max_filled_fraction {} must be in [0, 1)", max_filled_fraction);
+  }
+  if (!dictionary.empty() && !std::filesystem::is_regular_file(dictionary)) {
+    fail("text attacker: word list {} not found (Debian package wbritish, or set no dictionary)", dictionary.string());
   }
   detector.check();
 }
@@ -167,6 +184,35 @@ TextAttacker::TextAttacker(const std::filesystem::path& models_dir, const OcrOpt
                            const TextAttackerOptions& options)
     : options_(options), recognizer_(ocr), detector_(models_dir, options.detector) {
   options_.check();
+  if (!options_.dictionary.empty()) {
+    std::ifstream in(options_.dictionary);
+    std::string line;
+    while (std::getline(in, line)) {
+      // Possessives and names are in the list too; a reader knows the plain words.
+      if (line.find('\'') != std::string::npos) continue;
+      std::string word = normalize_word(line);
+      if (word.size() < 2 || !words_.insert(word).second) continue;
+      words_by_length_[word.size()].push_back(std::move(word));
+    }
+    if (words_.empty()) fail("text attacker: word list {} holds no words", options_.dictionary.string());
+  }
+}
+
+void TextAttacker::correct(RecognizedWord& word) const {
+  if (words_.empty()) return;
+  const std::string read = normalize_word(word.text);
+  if (read.size() < 3 || words_.count(read)) return;
+  const std::string* only = nullptr;
+  for (size_t length = read.size() - 1; length <= read.size() + 1; ++length) {
+    const auto group = words_by_length_.find(length);
+    if (group == words_by_length_.end()) continue;
+    for (const std::string& candidate : group->second) {
+      if (edit_distance(read, candidate) != 1) continue;
+      if (only) return;  // two words one edit away: the reader cannot tell
+      only = &candidate;
+    }
+  }
+  if (only) word.text = *only;
 }
 
 std::vector<AttackerRead> TextAttacker::read_lines(const cv::Mat& rendering, const std::string& name) const {
@@ -186,8 +232,12 @@ std::vector<AttackerRead> TextAttacker::read_lines(const cv::Mat& rendering, con
     std::map<std::string, Candidate> candidates;
     bool settled = false;
     bool dark_first = true;
-    for (size_t h = 0; h < options_.line_heights.size() && !settled; ++h) {
-      const LineFrame frame = line_frame(line.points, options_.line_heights[h]);
+    // Upright at every height first; leaning letters are tried only on lines still unsettled.
+    std::vector<std::pair<int, double>> variants;
+    for (int height : options_.line_heights) variants.emplace_back(height, 0.0);
+    for (double shear : options_.shears) variants.emplace_back(options_.line_heights.back(), shear);
+    for (size_t h = 0; h < variants.size() && !settled; ++h) {
+      const LineFrame frame = line_frame(line.points, variants[h].first, variants[h].second);
       cv::Mat crop;
       cv::warpAffine(rendering, crop, frame.to_crop, frame.size, cv::INTER_CUBIC, cv::BORDER_REPLICATE);
       if (h == 0) {
@@ -218,8 +268,8 @@ std::vector<AttackerRead> TextAttacker::read_lines(const cv::Mat& rendering, con
           if (confidence > candidate.best) {
             candidate.best = confidence;
             candidate.reads.clear();
-            const std::string source =
-                fmt::format("{}/{}px/psm{}/{}", name, options_.line_heights[h], mode, invert ? "inverted" : "as-is");
+            const std::string source = fmt::format("{}/{}px/shear{}/psm{}/{}", name, variants[h].first,
+                                                   variants[h].second, mode, invert ? "inverted" : "as-is");
             for (const RecognizedWord& word : words) {
               if (normalize_word(word.text).empty()) continue;
               const cv::Rect in_crop(word.box.x - pad, word.box.y - pad, word.box.width, word.box.height);
@@ -256,11 +306,17 @@ std::vector<AttackerRead> TextAttacker::read(const cv::Mat& received) const {
     std::vector<AttackerRead> reads = read_lines(rendering, name);
     all.insert(all.end(), std::make_move_iterator(reads.begin()), std::make_move_iterator(reads.end()));
   }
-  // One reading per place: the most confident of those that overlap.
-  std::stable_sort(all.begin(), all.end(),
-                   [](const AttackerRead& a, const AttackerRead& b) { return a.word.confidence > b.word.confidence; });
+  // One reading per place: of those that overlap, a reading of a detected line before
+  // the sparse reading (which sees the line among the clutter around it), then the most
+  // confident.
+  std::stable_sort(all.begin(), all.end(), [](const AttackerRead& a, const AttackerRead& b) {
+    const bool a_line = a.source != "sparse", b_line = b.source != "sparse";
+    if (a_line != b_line) return a_line;
+    return a.word.confidence > b.word.confidence;
+  });
   std::vector<AttackerRead> kept;
   for (AttackerRead& read : all) {
+    correct(read.word);
     const bool covered = std::any_of(kept.begin(), kept.end(), [&](const AttackerRead& k) {
       return overlap_of_smaller(k.word.box, read.word.box) > 0.5;
     });

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
+#include <unordered_set>
 #include <string>
 #include <vector>
 
@@ -19,12 +21,16 @@ namespace obscura {
 // borders become solid) and as a truncated distance transform (thin outlines become
 // thick strokes); piecewise-constant colour images (segment masks) also as their
 // boundaries. Tesseract's whole-image sparse reading (the old attacker) is one more
-// source. Where reads of several sources overlap, the most confident one is kept, so the
-// attacker commits to one reading per place rather than offering every guess.
+// source. Where reads of several sources overlap, one is kept (a line's before the sparse
+// reading's, then the most confident), so the attacker commits to one reading per place
+// rather than offering every guess.
 struct TextAttackerOptions {
   // A cut-out line is scaled so that it is this many pixels tall (Tesseract reads letters
   // some 20-40 px tall best; the line box is taller than its letters).
   std::vector<int> line_heights = {40, 64};
+  // Lines that no upright reading settles are read again at the largest height with the
+  // letters' lean undone by these shears (painted lettering seen at an angle leans).
+  std::vector<double> shears = {-0.25, 0.25};
   // Tesseract page-segmentation modes tried per line: 7 one line, 8 one word.
   std::vector<int> page_modes = {7, 8};
   // The most text lines read per rendering, highest detector score first.
@@ -35,6 +41,11 @@ struct TextAttackerOptions {
   float agreement_confidence = 80;
   // Enclosed regions up to this fraction of the image are filled in the filled rendering.
   double max_filled_fraction = 0.002;
+  // A word list (one word a line) the attacker corrects readings with, as a reader
+  // would: a reading that is not a word becomes the one word one edit away, where there
+  // is exactly one. Empty: no correction. The default is Debian wbritish's list (the drawn
+  // words are British English).
+  std::filesystem::path dictionary = "/usr/share/dict/british-english";
   bool renderings = true;  // the filled / distance / boundary renderings
   bool whole_image = true; // Tesseract's sparse reading of the whole image
   TextDetectorOptions detector;
@@ -59,8 +70,11 @@ class TextAttacker {
 
  private:
   std::vector<AttackerRead> read_lines(const cv::Mat& rendering, const std::string& name) const;
+  void correct(RecognizedWord& word) const;
 
   TextAttackerOptions options_;
+  std::unordered_set<std::string> words_;                   // the dictionary, normalized
+  std::map<size_t, std::vector<std::string>> words_by_length_;
   TextRecognizer recognizer_;
   TextDetector detector_;
 };
