@@ -16,7 +16,9 @@ namespace obscura {
 // The calibrated text attacker: it uses what an attacker holding the received image has.
 // The PP-OCRv4 detector finds text lines; each line is cut out along its rotated box,
 // scaled to a few letter heights and read by Tesseract in single-line and single-word
-// mode, in both polarities. Two-valued images (borders, edges) are also rendered as an
+// mode, in both polarities (and with the letters' lean undone where no upright reading
+// settles); readings that are not words are corrected to the one dictionary word one
+// edit away, as a reader would. Two-valued images (borders, edges) are also rendered as an
 // attacker would render them, with small enclosed regions filled (letters outlined by
 // borders become solid) and as a truncated distance transform (thin outlines become
 // thick strokes); piecewise-constant colour images (segment masks) also as their
