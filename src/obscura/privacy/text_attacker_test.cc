@@ -23,7 +23,7 @@ const cv::Mat* find(const std::vector<std::pair<std::string, cv::Mat>>& renderin
 TEST(TextAttacker, FilledRenderingMakesOutlinedShapesSolid) {
   cv::Mat borders(200, 300, CV_8UC1, cv::Scalar(0));
   cv::rectangle(borders, cv::Rect(100, 60, 30, 50), cv::Scalar(255), 1);
-  const auto renderings = attacker_renderings(borders, 0.01);
+  const auto renderings = attacker_renderings(borders, 0.05);  // 3000 px; the inside is 1344
   const cv::Mat* filled = find(renderings, "filled");
   ASSERT_NE(filled, nullptr);
   ASSERT_NE(find(renderings, "distance"), nullptr);
@@ -32,7 +32,8 @@ TEST(TextAttacker, FilledRenderingMakesOutlinedShapesSolid) {
   EXPECT_EQ(filled->at<uint8_t>(60, 100), 0);   // the outline
   EXPECT_EQ(filled->at<uint8_t>(20, 20), 255);  // open ground
   // An enclosed region larger than the limit is not filled.
-  const cv::Mat* kept = find(attacker_renderings(borders, 0.0001), "filled");
+  const auto small_limit = attacker_renderings(borders, 0.0001);
+  const cv::Mat* kept = find(small_limit, "filled");
   EXPECT_EQ(kept->at<uint8_t>(85, 115), 255);
 }
 
@@ -40,7 +41,7 @@ TEST(TextAttacker, RenderingsFollowWhatWasReceived) {
   // Random-colour segments: their boundaries are rendered too.
   cv::Mat masks(120, 160, CV_8UC3, cv::Scalar(30, 200, 90));
   masks(cv::Rect(40, 30, 50, 40)).setTo(cv::Scalar(180, 20, 140));
-  const auto from_masks = attacker_renderings(masks, 0.01);
+  const auto from_masks = attacker_renderings(masks, 0.2);
   ASSERT_NE(find(from_masks, "boundaries"), nullptr);
   EXPECT_EQ(find(from_masks, "boundaries")->at<uint8_t>(50, 39), 0);
   EXPECT_EQ(find(from_masks, "boundaries")->at<uint8_t>(10, 10), 255);

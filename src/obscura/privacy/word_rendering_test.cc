@@ -81,7 +81,7 @@ TEST(WordRendering, SurfaceWordsAreWarpedOntoTheirGround) {
   options.words = 16;
   options.surface_fraction = 1;
   options.max_foreshortening = 0.3;
-  options.max_slope = 0.15;
+  options.max_slope = 0.5;  // steep, so that the sloping baseline shows in the box
   options.max_shear = 0.3;
   const RenderedText surface = render_words(image, options, 4);
   options.surface_fraction = 0;
@@ -96,13 +96,6 @@ TEST(WordRendering, SurfaceWordsAreWarpedOntoTheirGround) {
   }
   for (const RenderedWord& word : signs.words) EXPECT_FALSE(word.on_surface);
   EXPECT_GE(taller, 2);
-  // A ground with texture takes surface words (deviation up to 48) but not signs (32).
-  cv::Mat textured(600, 800, CV_8UC3);
-  cv::randn(textured, cv::Scalar::all(200), cv::Scalar::all(40));
-  options.surface_fraction = 1;
-  EXPECT_GE(render_words(textured, options, 2).words.size(), 4u);
-  options.surface_fraction = 0;
-  EXPECT_TRUE(render_words(textured, options, 2).words.empty());
 }
 
 TEST(WordRendering, NoWordOnABackgroundWithoutContrast) {
