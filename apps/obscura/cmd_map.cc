@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "obscura/localization/map_builder.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_builder.h"
+#include "obscura/map/map_database.h"
 #include "obscura/util/resources.h"
 #include "progress.h"
 #include "scheme_options.h"

@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "obscura/localization/map_config.h"
+#include "obscura/map/map_config.h"
 #include "obscura/obfuscation/scheme.h"
 
 namespace obscura::cli {

@@ -6,7 +6,7 @@
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/pose_file.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"

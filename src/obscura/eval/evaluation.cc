@@ -14,7 +14,7 @@
 #include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"

@@ -7,8 +7,8 @@
 #include "obscura/eval/evaluation_output.h"
 #include "obscura/eval/report.h"
 #include "obscura/localization/localizer.h"
-#include "obscura/localization/map_builder.h"
-#include "obscura/localization/map_config.h"
+#include "obscura/map/map_builder.h"
+#include "obscura/map/map_config.h"
 #include "obscura/obfuscation/scheme.h"
 #include "obscura/util/shard.h"
 

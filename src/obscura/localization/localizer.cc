@@ -14,7 +14,7 @@
 #include "obscura/localization/guided_matching.h"
 #include "obscura/localization/guided_tracks.h"
 #include "obscura/localization/local_triangulation.h"
-#include "obscura/localization/map_config.h"
+#include "obscura/map/map_config.h"
 #include "obscura/localization/query_tracks.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/retrieval/global_descriptors.h"

@@ -13,7 +13,7 @@
 #include "obscura/geometry/camera.h"
 #include "obscura/geometry/rigid3d.h"
 #include "obscura/localization/guided_matching.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/localization/segment_matching.h"
 #include "obscura/obfuscation/scheme.h"
 #include "obscura/retrieval/reranking.h"

@@ -6,7 +6,7 @@
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_builder.h"
+#include "obscura/map/map_builder.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"

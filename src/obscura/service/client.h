@@ -12,7 +12,7 @@
 
 #include "obscura/geometry/camera.h"
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_config.h"
+#include "obscura/map/map_config.h"
 #include "obscura/obfuscation/scheme.h"
 #include "obscura/service/request_parsing.h"
 

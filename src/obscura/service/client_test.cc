@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "obscura/localization/localizer.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"

@@ -6,8 +6,8 @@
 
 #include <httplib.h>
 
-#include "obscura/localization/map_config.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_config.h"
+#include "obscura/map/map_database.h"
 #include "obscura/service/api_key.h"
 #include "obscura/service/metrics.h"
 #include "obscura/service/privacy_guard.h"

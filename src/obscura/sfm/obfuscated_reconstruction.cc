@@ -5,7 +5,7 @@
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_config.h"
+#include "obscura/map/map_config.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
 #include "obscura/util/parallel.h"

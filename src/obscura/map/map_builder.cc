@@ -1,4 +1,4 @@
-#include "obscura/localization/map_builder.h"
+#include "obscura/map/map_builder.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,7 +11,7 @@
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/retrieval/global_descriptors.h"
 #include "obscura/retrieval/vlad.h"

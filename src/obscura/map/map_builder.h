@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "obscura/localization/map_config.h"
+#include "obscura/map/map_config.h"
 #include "obscura/obfuscation/scheme.h"
 #include "obscura/util/shard.h"
 

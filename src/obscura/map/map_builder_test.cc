@@ -1,9 +1,9 @@
-#include "obscura/localization/map_builder.h"
+#include "obscura/map/map_builder.h"
 
 #include <gtest/gtest.h>
 
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/retrieval/global_descriptors.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"

@@ -1,4 +1,4 @@
-#include "obscura/localization/map_config.h"
+#include "obscura/map/map_config.h"
 
 #include "obscura/util/error.h"
 

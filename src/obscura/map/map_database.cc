@@ -1,4 +1,4 @@
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 
 #include "obscura/util/error.h"
 
