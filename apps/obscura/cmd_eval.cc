@@ -159,7 +159,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
     options.model_dir = args->model;
     options.map_model_dir = args->map_model;
     options.map_path = args->map;
-    options.protocol = args->protocol;
+    options.protocol = EvaluationProtocol::parse(args->protocol, "--protocol");
     options.map_obfuscation = scheme_from_options(args->obfuscation, args->settings, "--set");
     if (!args->query_obfuscation.empty() || !args->query_settings.empty()) {
       options.query_obfuscation = scheme_from_options(

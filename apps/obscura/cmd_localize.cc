@@ -8,6 +8,7 @@
 #include "localize_options.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/pose_file.h"
+#include "obscura/localization/localization_json.h"
 #include "obscura/localization/localizer.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
@@ -59,7 +60,7 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
     query.seed = args->seed;
     const LocalizationResult result = localizer.localize(query, options);
     if (args->json) {
-      nlohmann::json json = result.to_json();
+      nlohmann::json json = localization_result_to_json(result);
       json["name"] = query.name;
       std::printf("%s\n", json.dump(2).c_str());
     } else if (result.localized) {

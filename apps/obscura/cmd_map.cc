@@ -30,7 +30,7 @@ void print_info(const std::string& path, bool json) {
   const MapDatabase::Sizes sizes = map.sizes();
   const int64_t references = map.count_references();
   if (json) {
-    std::printf("%s\n", nlohmann::json({{"state", metadata.state},
+    std::printf("%s\n", nlohmann::json({{"state", map_state_name(metadata.state)},
                                         {"references", references},
                                         {"obfuscation", metadata.obfuscation},
                                         {"features", metadata.features},
@@ -48,7 +48,7 @@ void print_info(const std::string& path, bool json) {
     return;
   }
   const double per = references ? 1.0 / static_cast<double>(references) : 0.0;
-  std::printf("map          %s (%s)\n", path.c_str(), metadata.state.c_str());
+  std::printf("map          %s (%s)\n", path.c_str(), map_state_name(metadata.state).c_str());
   std::printf("references   %lld\n", static_cast<long long>(references));
   std::printf("obfuscation  %s\n", metadata.obfuscation.dump().c_str());
   std::printf("features     %s\n", metadata.features.dump().c_str());

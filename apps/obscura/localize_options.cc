@@ -1,6 +1,49 @@
 #include "localize_options.h"
 
+#include <string_view>
+#include <utility>
+
+#include "obscura/util/error.h"
+
 namespace obscura::cli {
+namespace {
+
+// The flag that sets each LocalizeOptions field the library's checks name.
+constexpr std::pair<std::string_view, std::string_view> kFlagOfField[] = {
+    {"top_k", "--top-k"},
+    {"rerank.shortlist", "--rerank-shortlist"},
+    {"rerank.min_inliers", "--rerank-min-inliers"},
+    {"matching.matches_per_pair", "--matches-per-pair"},
+    {"max_epipolar_error_px", "--max-epipolar-error"},
+    {"max_reprojection_error_px", "--max-reprojection-error"},
+    {"triangulation.merge_radius_px", "--merge-radius"},
+    {"triangulation.gates.min_angle_deg", "--min-triangulation-angle"},
+    {"min_inliers", "--min-inliers"},
+    {"track_check.min_agreement", "--e5p1-min-track-agreement"},
+    {"track_check.min_tracks", "--e5p1-min-tracks"},
+    {"guided.rounds", "--guided-rounds"},
+    {"guided.matching.max_epipolar_distance_px", "--guided-max-epipolar-distance"},
+    {"guided.matching.ratio", "--guided-ratio"},
+    {"ransac.min_iterations", "--ransac-min-iterations"},
+    {"ransac.max_iterations", "--ransac-max-iterations"},
+    {"refinement.max_error_px", "--refine-max-error"},
+};
+
+// options.check(), its message naming the flag instead of the field where one sets it.
+void check_naming_flags(const LocalizeOptions& options) {
+  try {
+    options.check();
+  } catch (const Error& e) {
+    const std::string_view message = e.what();
+    const std::string_view field = message.substr(0, message.find(':'));
+    for (const auto& [name, flag] : kFlagOfField) {
+      if (field == name) throw Error(std::string(flag) + std::string(message.substr(field.size())));
+    }
+    throw;
+  }
+}
+
+}  // namespace
 
 void add_localize_options(CLI::App* command, LocalizeArgs* args) {
   LocalizeOptions& o = args->options;
@@ -13,74 +56,74 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "(verified first, smallest median parallax of the inliers, i.e. nearest centre, first), "
                       "inliers (most verified inliers first) or off (global similarity only)")
       ->capture_default_str();
-  command->add_option("--rerank-shortlist", o.rerank_shortlist,
+  command->add_option("--rerank-shortlist", o.rerank.shortlist,
                       "References retrieved, matched and verified before the best --top-k are kept (0: --top-k; "
                       "more costs their matching)")
       ->capture_default_str();
-  command->add_option("--rerank-min-inliers", o.rerank_min_inliers,
+  command->add_option("--rerank-min-inliers", o.rerank.min_inliers,
                       "Inliers of the two-view relative pose (within --max-epipolar-error) that verify a reference")
       ->capture_default_str();
-  command->add_option("--matches-per-pair", o.matches_per_pair, "Most confident matches kept per pair (0: all)")
+  command->add_option("--matches-per-pair", o.matching.matches_per_pair, "Most confident matches kept per pair (0: all)")
       ->capture_default_str();
   command->add_option("--max-epipolar-error", o.max_epipolar_error_px, "E5+1 inlier threshold (Sampson, px)")
       ->capture_default_str();
   command->add_option("--max-reprojection-error", o.max_reprojection_error_px, "LT inlier threshold (px)")
       ->capture_default_str();
-  command->add_option("--merge-radius", o.merge_radius_px, "LT: merge dense query points within this radius (px)")
+  command->add_option("--merge-radius", o.triangulation.merge_radius_px, "LT: merge dense query points within this radius (px)")
       ->capture_default_str();
-  command->add_option("--min-triangulation-angle", o.min_triangulation_angle_deg, "LT: smallest ray angle (deg)")
+  command->add_option("--min-triangulation-angle", o.triangulation.gates.min_angle_deg, "LT: smallest ray angle (deg)")
       ->capture_default_str();
   command->add_option("--min-inliers", o.min_inliers, "Fewer inliers: not localized")->capture_default_str();
-  command->add_option("--e5p1-min-track-agreement", o.e5p1_min_track_agreement,
+  command->add_option("--e5p1-min-track-agreement", o.track_check.min_agreement,
                       "E5+1: reject the pose when fewer than this share of the query points triangulated from the "
                       "references reproject within --max-reprojection-error (0: no check)")
       ->capture_default_str();
-  command->add_option("--e5p1-min-tracks", o.e5p1_min_tracks,
+  command->add_option("--e5p1-min-tracks", o.track_check.min_tracks,
                       "E5+1: with fewer triangulated points the pose is not refined, and rejected when the check is on")
       ->capture_default_str();
-  command->add_option("--e5p1-track-refinement", o.e5p1_track_refinement,
+  command->add_option("--e5p1-track-refinement", o.track_check.refine_pose,
                       "E5+1: re-estimate the pose by P3P from the query points triangulated from its inlier matches")
       ->capture_default_str();
-  command->add_option("--e5p1-guided-tracks", o.e5p1_guided_tracks,
+  command->add_option("--e5p1-guided-tracks", o.guided.tracks,
                       "E5+1: also match again along the pose's epipolar lines in every reference, triangulate the "
                       "completed tracks and keep their pose when more of their points agree with it")
       ->capture_default_str();
-  command->add_option("--e5p1-lt-fallback", o.e5p1_lt_fallback,
+  command->add_option("--e5p1-lt-fallback", o.lt_fallback,
                       "E5+1: when no E5+1 pose survives the track check, localize by local triangulation on all "
                       "matches (reported as \"fallback\" in the results)")
       ->capture_default_str();
-  command->add_option("--guided-rounds", o.guided_rounds,
+  command->add_option("--guided-rounds", o.guided.rounds,
                       "Rounds of matching again along the epipolar lines of the pose found, then re-estimating")
       ->capture_default_str();
-  command->add_option("--guided-max-epipolar-distance", o.guided_max_epipolar_distance_px,
+  command->add_option("--guided-max-epipolar-distance", o.guided.matching.max_epipolar_distance_px,
                       "Guided matching: band around each epipolar line (reference px)")
       ->capture_default_str();
-  command->add_option("--guided-ratio", o.guided_ratio, "Guided matching: ratio test among the candidates on a line")
+  command->add_option("--guided-ratio", o.guided.matching.ratio, "Guided matching: ratio test among the candidates on a line")
       ->capture_default_str();
-  command->add_option("--ransac-seed", o.seed, "Seed of the RANSAC sampler")->capture_default_str();
-  command->add_option("--ransac-min-iterations", o.ransac_min_iterations,
+  command->add_option("--ransac-seed", o.ransac.seed, "Seed of the RANSAC sampler")->capture_default_str();
+  command->add_option("--ransac-min-iterations", o.ransac.min_iterations,
                       "Pose RANSAC: samples drawn before the adaptive stop may end it")
       ->capture_default_str();
-  command->add_option("--ransac-max-iterations", o.ransac_max_iterations, "Pose RANSAC: most samples drawn")
+  command->add_option("--ransac-max-iterations", o.ransac.max_iterations, "Pose RANSAC: most samples drawn")
       ->capture_default_str();
   command->add_option("--refine", args->refine,
                       "Pose refinement after estimation: none, segments (on segment-centroid matches; segment and "
                       "labels schemes) or segments+features (centroid matches added to the feature inliers)")
       ->capture_default_str();
-  command->add_option("--refine-max-error", o.refine_max_error_px, "Refinement inlier threshold (Sampson, px)")
+  command->add_option("--refine-max-error", o.refinement.max_error_px, "Refinement inlier threshold (Sampson, px)")
       ->capture_default_str();
 }
 
 LocalizeOptions localize_options_from(const LocalizeArgs& args) {
   LocalizeOptions options = args.options;
-  options.solver = parse_pose_solver(args.solver);
-  options.refine = parse_pose_refinement(args.refine);
+  options.solver = parse_pose_solver(args.solver, "--solver");
+  options.refinement.method = parse_pose_refinement(args.refine, "--refine");
   if (args.rerank == "off") {
-    options.rerank.reset();
+    options.rerank.score.reset();
   } else {
-    options.rerank = parse_rerank_score(args.rerank);
+    options.rerank.score = parse_rerank_score(args.rerank, "--rerank");
   }
-  options.check();
+  check_naming_flags(options);
   return options;
 }
 

@@ -23,11 +23,10 @@ FeatureConfig feature_config_from_options(const std::string& name, const std::ve
 RetrievalConfig retrieval_config_from_options(const std::string& method, const std::string& source,
                                               const std::string& extractor, const std::vector<std::string>& settings) {
   RetrievalConfig config;
-  config.method = method;
-  config.source = source;
+  config.method = parse_retrieval_method(method, "--retrieval");
+  config.source = parse_retrieval_source(source, "--retrieval-source");
   config.extractor = extractor;
   config.params = Params::parse(settings, "--retrieval-set");
-  config.check();
   return config;
 }
 

@@ -14,6 +14,7 @@
 #include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/localization/localization_json.h"
 #include "obscura/map/map_database.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/atomic_file.h"
@@ -120,25 +121,36 @@ ReportTable refinement_table(const nlohmann::json& refinement) {
 
 }  // namespace
 
-void EvaluationOptions::check() const {
-  if (protocol != "leave-one-out" && protocol.rfind("list:", 0) != 0) {
-    fail("--protocol: expected leave-one-out or list:QUERIES.txt, got '{}'", protocol);
+EvaluationProtocol EvaluationProtocol::parse(const std::string& text, const std::string& field) {
+  EvaluationProtocol protocol;
+  if (text == "leave-one-out") return protocol;
+  if (text.rfind("list:", 0) != 0 || text.size() == 5) {
+    fail("{}: expected leave-one-out or list:QUERIES.txt, got '{}'", field, text);
   }
+  protocol.kind = Kind::kQueryList;
+  protocol.query_list = text.substr(5);
+  return protocol;
+}
+
+std::string EvaluationProtocol::to_string() const {
+  return kind == Kind::kLeaveOneOut ? "leave-one-out" : "list:" + query_list.string();
+}
+
+void EvaluationOptions::check() const {
   if (jobs < 1) fail("--jobs must be at least 1");
   parse_thresholds(thresholds);
   localize.check();
-  retrieval.check();
 }
 
 nlohmann::json EvaluationOptions::to_json() const {
   nlohmann::json json = {{"images", images_dir.string()},
                          {"model", model_dir.string()},
-                         {"protocol", protocol},
+                         {"protocol", protocol.to_string()},
                          {"obfuscation", map_obfuscation.to_json()},
                          {"query_obfuscation", query_obfuscation ? query_obfuscation->to_json() : map_obfuscation.to_json()},
                          {"features", features.to_json()},
                          {"retrieval", retrieval.to_json()},
-                         {"localize", localize.to_json()},
+                         {"localize", localize_options_to_json(localize)},
                          {"thresholds", thresholds},
                          {"seed", seed}};
   if (!shard.whole()) json["shard"] = shard.to_string();
@@ -159,16 +171,17 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
   std::set<std::string> map_names;
   for (const auto& [id, image] : map_model.images) map_names.insert(image.name);
 
-  const bool leave_one_out = options.protocol == "leave-one-out";
+  const bool leave_one_out = options.protocol.kind == EvaluationProtocol::Kind::kLeaveOneOut;
   std::vector<std::string> queries;
   if (leave_one_out) {
     queries = names;
   } else {
-    queries = read_query_list(options.protocol.substr(5));
+    queries = read_query_list(options.protocol.query_list);
     std::sort(queries.begin(), queries.end());
     for (const std::string& query : queries) {
       if (!model.find_image(query)) {
-        fail("{}: query {} is not in the model {}", options.protocol.substr(5), query, options.model_dir.string());
+        fail("{}: query {} is not in the model {}", options.protocol.query_list.string(), query,
+             options.model_dir.string());
       }
     }
   }
@@ -247,7 +260,7 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     query.seed = image_seed(options.seed, image.name);
     if (leave_one_out) query.exclude_reference = image.name;
     LocalizeOptions localize = options.localize;
-    localize.seed = image_seed(options.localize.seed, image.name);
+    localize.ransac.seed = image_seed(options.localize.ransac.seed, image.name);
     results[i] = localizer.localize(query, localize);
     const LocalizationResult& result = results[i];
 
@@ -256,7 +269,7 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
                                      image.cam_from_world, result.timings.total_ms);
     if (result.localized) evaluated.estimate = result.cam_from_world;
     evaluated.reason = result.reason;
-    evaluated.details = result.to_json();
+    evaluated.details = localization_result_to_json(result);
     evaluated.details.erase("pose");
     evaluated.details.erase("localized");
     evaluated.details.erase("reason");

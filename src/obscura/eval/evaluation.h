@@ -14,6 +14,20 @@
 
 namespace obscura {
 
+// Which images are queries.
+struct EvaluationProtocol {
+  enum class Kind {
+    kLeaveOneOut,  // every image is a query against a map of all the others
+    kQueryList,    // the images named in query_list (one per line); the map holds the rest
+  };
+  Kind kind = Kind::kLeaveOneOut;
+  std::filesystem::path query_list;
+
+  // "leave-one-out" | "list:FILE"; throws naming `field` otherwise.
+  static EvaluationProtocol parse(const std::string& text, const std::string& field = "protocol");
+  std::string to_string() const;
+};
+
 struct EvaluationOptions {
   std::filesystem::path images_dir;
   std::filesystem::path model_dir;  // ground-truth poses and intrinsics
@@ -25,9 +39,7 @@ struct EvaluationOptions {
   // runs (solvers, thresholds, shards after it exists): reused when it was built with the
   // same settings, built when absent, and never replaced: other settings are an error.
   std::filesystem::path map_path;
-  // "leave-one-out": every image is a query against a map of all the others;
-  // "list:FILE": the images named in FILE (one per line) are queries, the map holds the rest.
-  std::string protocol = "leave-one-out";
+  EvaluationProtocol protocol;
   ObfuscationScheme map_obfuscation;
   std::optional<ObfuscationScheme> query_obfuscation;  // asymmetric setups
   FeatureConfig features;

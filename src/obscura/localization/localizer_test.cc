@@ -6,6 +6,7 @@
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/localization/localization_json.h"
 #include "obscura/map/map_builder.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"
@@ -84,7 +85,7 @@ TEST_F(LocalizerTest, ReRankingKeepsTheNearestVerifiedReferences) {
   const ColmapModel model = read_colmap_model(dir_ / "model");
   LocalizeOptions options;
   options.top_k = 2;
-  options.rerank_shortlist = 4;
+  options.rerank.shortlist = 4;
   const LocalizationResult result = original.localize(query("0004.jpg"), options);
   ASSERT_TRUE(result.localized) << result.reason;
   ASSERT_EQ(result.retrieved.size(), 2u);
@@ -95,7 +96,7 @@ TEST_F(LocalizerTest, ReRankingKeepsTheNearestVerifiedReferences) {
   const Eigen::Vector3d query_center = truth_.center();
   for (const ReferenceOutcome& reference : result.references) {
     EXPECT_TRUE(reference.verified) << reference.name;
-    EXPECT_GE(reference.verified_inliers, options.rerank_min_inliers);
+    EXPECT_GE(reference.verified_inliers, options.rerank.min_inliers);
     EXPECT_GT(reference.median_parallax_deg, 0);
   }
   // Smaller parallax first, and here also the nearer centre.
@@ -104,22 +105,22 @@ TEST_F(LocalizerTest, ReRankingKeepsTheNearestVerifiedReferences) {
     return (model.find_image(name)->cam_from_world.center() - query_center).norm();
   };
   EXPECT_LE(distance(result.references[0].name), distance(result.references[1].name));
-  EXPECT_TRUE(result.to_json()["references"][0].contains("median_parallax_deg"));
+  EXPECT_TRUE(localization_result_to_json(result)["references"][0].contains("median_parallax_deg"));
 
   // Without re-ranking: the first two by global similarity, unverified.
-  options.rerank.reset();
+  options.rerank.score.reset();
   const LocalizationResult global = original.localize(query("0004.jpg"), options);
   ASSERT_EQ(global.references.size(), 2u);
   EXPECT_GE(global.references[0].retrieval_score, global.references[1].retrieval_score);
   EXPECT_FALSE(global.references[0].verified);
-  options.rerank_shortlist = 1;
+  options.rerank.shortlist = 1;
   EXPECT_THROW(options.check(), Error);
 }
 
 TEST_F(LocalizerTest, SameInputsAndSeedGiveTheSamePose) {
   const Localizer canny = localizer("canny");
   LocalizeOptions options;
-  options.seed = 3;
+  options.ransac.seed = 3;
   const LocalizationResult a = canny.localize(query("0003.jpg"), options);
   const LocalizationResult b = canny.localize(query("0003.jpg"), options);
   ASSERT_EQ(a.localized, b.localized);
@@ -134,8 +135,8 @@ TEST_F(LocalizerTest, UnmatchableQueriesAreNotLocalizedWithAReason) {
   const LocalizationResult result = original.localize(blank, {});
   EXPECT_FALSE(result.localized);
   EXPECT_NE(result.reason.find("too few references"), std::string::npos) << result.reason;
-  EXPECT_FALSE(result.to_json().contains("pose"));
-  EXPECT_EQ(result.to_json()["reason"], result.reason);
+  EXPECT_FALSE(localization_result_to_json(result).contains("pose"));
+  EXPECT_EQ(localization_result_to_json(result)["reason"], result.reason);
 }
 
 TEST_F(LocalizerTest, E5p1TrackRefinementAndGuidedMatchingKeepThePoseAccurate) {
@@ -144,25 +145,25 @@ TEST_F(LocalizerTest, E5p1TrackRefinementAndGuidedMatchingKeepThePoseAccurate) {
   const LocalizationResult first = canny.localize(query("0004.jpg"), plain);
   ASSERT_TRUE(first.localized) << first.reason;
   LocalizeOptions options;
-  options.e5p1_track_refinement = true;
-  options.e5p1_min_track_agreement = 0.5;
-  options.guided_rounds = 1;
+  options.track_check.refine_pose = true;
+  options.track_check.min_agreement = 0.5;
+  options.guided.rounds = 1;
   const LocalizationResult result = canny.localize(query("0004.jpg"), options);
   ASSERT_TRUE(result.localized) << result.reason;
   EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
   EXPECT_GE(result.num_tracks_agreeing, 0.5 * result.num_points3D);
-  EXPECT_GE(result.num_points3D, options.e5p1_min_tracks);
+  EXPECT_GE(result.num_points3D, options.track_check.min_tracks);
   // Matching along the lines of a good pose finds more matches that agree with it.
   EXPECT_GT(result.num_inliers, first.num_inliers);
-  EXPECT_EQ(result.to_json()["tracks_agreeing"], result.num_tracks_agreeing);
+  EXPECT_EQ(localization_result_to_json(result)["tracks_agreeing"], result.num_tracks_agreeing);
 }
 
 TEST_F(LocalizerTest, E5p1PosesWithoutEnoughTriangulatedPointsAreRejected) {
   const Localizer canny = localizer("canny");
   LocalizeOptions options;
-  options.e5p1_min_track_agreement = 0.5;
-  options.e5p1_min_tracks = 1000000;
+  options.track_check.min_agreement = 0.5;
+  options.track_check.min_tracks = 1000000;
   const LocalizationResult result = canny.localize(query("0004.jpg"), options);
   EXPECT_FALSE(result.localized);
   EXPECT_NE(result.reason.find("pose rejected"), std::string::npos) << result.reason;
@@ -175,23 +176,23 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
   const Localizer segment = localizer("segment");
   LocalizeOptions options;
   options.max_epipolar_error_px = 0.5;
-  options.e5p1_guided_tracks = false;
+  options.guided.tracks = false;
   const LocalizationResult plain = segment.localize(query("0004.jpg"), options);
   ASSERT_TRUE(plain.localized) << plain.reason;
   EXPECT_FALSE(plain.tracks_from_guided_matching);
-  EXPECT_FALSE(plain.to_json().contains("guided_tracks"));
+  EXPECT_FALSE(localization_result_to_json(plain).contains("guided_tracks"));
 
-  options.e5p1_min_tracks = plain.num_points3D + 1;
+  options.track_check.min_tracks = plain.num_points3D + 1;
   const LocalizationResult rejected = segment.localize(query("0004.jpg"), options);
   EXPECT_FALSE(rejected.localized);
   EXPECT_NE(rejected.reason.find("query points triangulated"), std::string::npos) << rejected.reason;
 
-  options.e5p1_guided_tracks = true;
+  options.guided.tracks = true;
   const LocalizationResult rescued = segment.localize(query("0004.jpg"), options);
   ASSERT_TRUE(rescued.localized) << rescued.reason << " (plain: " << plain.num_points3D << " points)";
   EXPECT_TRUE(rescued.tracks_from_guided_matching);
-  EXPECT_EQ(rescued.to_json()["guided_tracks"], true);
-  EXPECT_GE(rescued.num_points3D, options.e5p1_min_tracks);
+  EXPECT_EQ(localization_result_to_json(rescued)["guided_tracks"], true);
+  EXPECT_GE(rescued.num_points3D, options.track_check.min_tracks);
   EXPECT_GE(rescued.num_tracks_agreeing, 0.5 * rescued.num_points3D);
   EXPECT_LT(center_distance(rescued.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(rescued.cam_from_world, truth_), 0.5);
@@ -202,16 +203,16 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
 TEST_F(LocalizerTest, E5p1LtFallbackLocalizesWhatTheTrackCheckRejects) {
   const Localizer segment = localizer("segment");
   LocalizeOptions options;
-  options.e5p1_min_tracks = 1000000;
+  options.track_check.min_tracks = 1000000;
   const LocalizationResult rejected = segment.localize(query("0004.jpg"), options);
   ASSERT_FALSE(rejected.localized);
   EXPECT_TRUE(rejected.solver_fallback.empty());
 
-  options.e5p1_lt_fallback = true;
+  options.lt_fallback = true;
   const LocalizationResult result = segment.localize(query("0004.jpg"), options);
   ASSERT_TRUE(result.localized) << result.reason;
   EXPECT_EQ(result.solver_fallback, "lt (e5p1: " + rejected.reason + ")");
-  EXPECT_EQ(result.to_json()["fallback"], result.solver_fallback);
+  EXPECT_EQ(localization_result_to_json(result)["fallback"], result.solver_fallback);
   EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
   int inliers = 0;
@@ -227,13 +228,13 @@ TEST_F(LocalizerTest, BadInputsAreErrors) {
   LocalizeOptions bad;
   bad.top_k = 0;
   EXPECT_THROW(original.localize(query("0004.jpg"), bad), Error);
-  for (auto spoil : {+[](LocalizeOptions& o) { o.guided_rounds = -1; },
-                     +[](LocalizeOptions& o) { o.guided_ratio = 1.5; },
-                     +[](LocalizeOptions& o) { o.guided_max_epipolar_distance_px = 0; },
-                     +[](LocalizeOptions& o) { o.e5p1_min_track_agreement = 1.5; },
-                     +[](LocalizeOptions& o) { o.e5p1_min_tracks = 0; },
-                     +[](LocalizeOptions& o) { o.ransac_min_iterations = -1; },
-                     +[](LocalizeOptions& o) { o.ransac_max_iterations = 0; }}) {
+  for (auto spoil : {+[](LocalizeOptions& o) { o.guided.rounds = -1; },
+                     +[](LocalizeOptions& o) { o.guided.matching.ratio = 1.5; },
+                     +[](LocalizeOptions& o) { o.guided.matching.max_epipolar_distance_px = 0; },
+                     +[](LocalizeOptions& o) { o.track_check.min_agreement = 1.5; },
+                     +[](LocalizeOptions& o) { o.track_check.min_tracks = 0; },
+                     +[](LocalizeOptions& o) { o.ransac.min_iterations = -1; },
+                     +[](LocalizeOptions& o) { o.ransac.max_iterations = 0; }}) {
     LocalizeOptions spoiled;
     spoil(spoiled);
     EXPECT_THROW(original.localize(query("0004.jpg"), spoiled), Error);
@@ -253,17 +254,23 @@ TEST_F(LocalizerTest, SegmentRefinementUsesCentroidMatchesOfStoredLabelMaps) {
   const Localizer segment = localizer("segment");
   for (const PoseRefinement refine : {PoseRefinement::kSegments, PoseRefinement::kSegmentsAndFeatures}) {
     LocalizeOptions options;
-    options.refine = refine;
+    options.refinement.method = refine;
     const LocalizationResult result = segment.localize(query("0004.jpg"), options);
     ASSERT_TRUE(result.localized) << result.reason;
     ASSERT_TRUE(result.unrefined_cam_from_world.has_value());
-    const nlohmann::json& info = result.refinement;
+    ASSERT_TRUE(result.refinement.has_value());
+    const RefinementReport& report = *result.refinement;
+    EXPECT_EQ(report.method, refine);
+    EXPECT_TRUE(report.applied);
+    EXPECT_GE(report.centroid_matches, 10);
+    EXPECT_GE(report.centroid_inliers, 6);
+    EXPECT_TRUE(report.skipped.empty()) << report.skipped;
+    const nlohmann::json info = localization_result_to_json(result)["refinement"];
     EXPECT_EQ(info["method"], pose_refinement_name(refine));
-    EXPECT_TRUE(info["applied"].get<bool>()) << info.dump();
-    EXPECT_GE(info["centroid_matches"].get<int>(), 10) << info.dump();
-    EXPECT_GE(info["centroid_inliers"].get<int>(), 6) << info.dump();
+    EXPECT_EQ(info["applied"], true);
+    EXPECT_EQ(info["centroid_matches"], report.centroid_matches);
+    EXPECT_EQ(info["centroid_inliers"], report.centroid_inliers);
     EXPECT_FALSE(info.contains("skipped"));
-    EXPECT_EQ(result.to_json()["refinement"], info);
     // The refinement moves the pose but stays near the truth. A dozen centroid matches
     // alone constrain it less well than the feature inliers (see docs/completeness.md):
     // centimetres become decimetres; added to the feature inliers they change little.
@@ -276,22 +283,24 @@ TEST_F(LocalizerTest, SegmentRefinementUsesCentroidMatchesOfStoredLabelMaps) {
   // Without refinement nothing about it is reported.
   const LocalizationResult plain = segment.localize(query("0004.jpg"), {});
   EXPECT_FALSE(plain.unrefined_cam_from_world.has_value());
-  EXPECT_FALSE(plain.to_json().contains("refinement"));
+  EXPECT_FALSE(localization_result_to_json(plain).contains("refinement"));
 }
 
 TEST_F(LocalizerTest, SegmentRefinementWithoutSegmentsIsSkippedWithAReason) {
   LocalizeOptions options;
-  options.refine = PoseRefinement::kSegments;
+  options.refinement.method = PoseRefinement::kSegments;
   const LocalizationResult result = localizer("original").localize(query("0004.jpg"), options);
   ASSERT_TRUE(result.localized) << result.reason;
-  EXPECT_FALSE(result.refinement["applied"].get<bool>());
-  EXPECT_NE(result.refinement["skipped"].get<std::string>().find("no segment labels"), std::string::npos);
+  ASSERT_TRUE(result.refinement.has_value());
+  EXPECT_FALSE(result.refinement->applied);
+  EXPECT_NE(result.refinement->skipped.find("no segment labels"), std::string::npos);
+  EXPECT_EQ(localization_result_to_json(result)["refinement"]["skipped"], result.refinement->skipped);
   ASSERT_TRUE(result.unrefined_cam_from_world.has_value());
   EXPECT_EQ(center_distance(result.cam_from_world, *result.unrefined_cam_from_world), 0);
 
   EXPECT_EQ(parse_pose_refinement("segments+features"), PoseRefinement::kSegmentsAndFeatures);
   EXPECT_THROW(parse_pose_refinement("centroids"), Error);
-  options.refine_max_error_px = 0;
+  options.refinement.max_error_px = 0;
   EXPECT_THROW(localizer("original").localize(query("0004.jpg"), options), Error);
 }
 

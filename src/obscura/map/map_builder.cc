@@ -37,7 +37,7 @@ MapMetadata metadata_for(const MapBuildOptions& options, const ObfuscationScheme
   metadata.obfuscation = scheme.to_json();
   metadata.features = options.features.to_json();
   metadata.retrieval = options.retrieval.to_json();
-  metadata.state = "building";
+  metadata.state = MapState::kBuilding;
   metadata.seed = options.seed;
   metadata.obscura_version = OBSCURA_VERSION;
   metadata.created_at = utc_now();
@@ -62,7 +62,7 @@ ImageFormat storage_format(const std::string& requested, const ObfuscationScheme
 // Trains retrieval on the staged local features and stores the vocabulary and the
 // references' global descriptors; then drops the staged data.
 void finalize(MapDatabase& map, const RetrievalConfig& retrieval, uint64_t seed) {
-  if (retrieval.method == "vlad") {
+  if (retrieval.method == RetrievalMethod::kVlad) {
     const auto staged = map.read_staged();
     if (staged.size() != static_cast<size_t>(map.count_references())) {
       fail("{}: {} references but {} staged retrieval feature sets", map.path().string(), map.count_references(),
@@ -78,7 +78,7 @@ void finalize(MapDatabase& map, const RetrievalConfig& retrieval, uint64_t seed)
     const VladVocabulary vocabulary = train_vlad(pointers, vlad);
     GlobalDescriptorSet set;
     set.method = vocabulary.method();
-    set.source = retrieval.source;
+    set.source = retrieval_source_name(retrieval.source);
     set.descriptors.resize(static_cast<Eigen::Index>(features.size()), vocabulary.dimension());
     for (size_t i = 0; i < features.size(); ++i) {
       set.names.push_back(staged[i].first);
@@ -88,15 +88,14 @@ void finalize(MapDatabase& map, const RetrievalConfig& retrieval, uint64_t seed)
     map.put_blob("global_descriptors", serialize_global_descriptors(set));
   }
   map.drop_staged();
-  map.set_state("complete");
+  map.set_state(MapState::kComplete);
 }
 
 }  // namespace
 
 void MapBuildOptions::check() const {
   if (jobs < 1) fail("--jobs must be at least 1");
-  retrieval.check();
-  if (retrieval.method == "vlad") {
+  if (retrieval.method == RetrievalMethod::kVlad) {
     VladOptions::from_params(retrieval.params).check();
     retrieval.params.check_all_used("--retrieval-set");
   }
@@ -127,7 +126,7 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
 
   const auto obfuscator = make_obfuscator(scheme, options.models_dir);
   const auto extractor = make_extractor(options.features.extractor, options.features.params, options.models_dir);
-  const bool train_retrieval = options.retrieval.method == "vlad";
+  const bool train_retrieval = options.retrieval.method == RetrievalMethod::kVlad;
   const auto retrieval_extractor =
       train_retrieval ? make_extractor(options.retrieval.extractor, {}, options.models_dir) : nullptr;
 
@@ -178,7 +177,7 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
     if (!obfuscated.labels.empty()) reference.labels = encode_label_map(obfuscated.labels);
     std::string staged;
     if (train_retrieval) {
-      const cv::Mat& source = options.retrieval.source == "original" ? original : stored;
+      const cv::Mat& source = options.retrieval.source == RetrievalSource::kOriginal ? original : stored;
       staged = serialize_features(retrieval_extractor->extract(source), retrieval_extractor->signature());
     }
     std::lock_guard lock(write_mutex);
@@ -212,7 +211,7 @@ MapBuildSummary merge_map_shards(const std::vector<fs::path>& shards, const fs::
       metadata = shard_metadata;
       merged.emplace(MapDatabase::create(partial));
       MapMetadata building = *metadata;
-      building.state = "building";
+      building.state = MapState::kBuilding;
       merged->write_metadata(building);
     } else if (!same_settings(*metadata, shard_metadata)) {
       fail("map merge: {} was built with other settings than {}", shard_path.string(), shards.front().string());

@@ -37,7 +37,7 @@ TEST(MapBuilder, StoresObfuscatedReferencesNeverOriginals) {
   EXPECT_FALSE(fs::exists(dir / "map.obscura.partial"));
 
   MapDatabase map = MapDatabase::open(dir / "map.obscura");
-  EXPECT_EQ(map.read_metadata().state, "complete");
+  EXPECT_EQ(map.read_metadata().state, MapState::kComplete);
   EXPECT_EQ(map.read_metadata().obfuscation["method"], "canny");
   EXPECT_TRUE(map.read_staged().empty());  // the original images' retrieval features are gone
   for (const MapReference& reference : map.read_references(/*with_images=*/true)) {

@@ -41,25 +41,38 @@ FeatureConfig FeatureConfig::from_json(const nlohmann::json& json) {
   return config;
 }
 
+RetrievalMethod parse_retrieval_method(const std::string& name, const std::string& field) {
+  if (name == "vlad") return RetrievalMethod::kVlad;
+  if (name == "none") return RetrievalMethod::kNone;
+  fail("{}: expected vlad or none, got '{}'", field, name);
+}
+
+std::string retrieval_method_name(RetrievalMethod method) { return method == RetrievalMethod::kVlad ? "vlad" : "none"; }
+
+RetrievalSource parse_retrieval_source(const std::string& name, const std::string& field) {
+  if (name == "original") return RetrievalSource::kOriginal;
+  if (name == "obfuscated") return RetrievalSource::kObfuscated;
+  fail("{}: expected original or obfuscated, got '{}'", field, name);
+}
+
+std::string retrieval_source_name(RetrievalSource source) {
+  return source == RetrievalSource::kOriginal ? "original" : "obfuscated";
+}
+
 nlohmann::json RetrievalConfig::to_json() const {
-  return {{"method", method}, {"source", source}, {"extractor", extractor}, {"params", params_to_json(params)}};
+  return {{"method", retrieval_method_name(method)},
+          {"source", retrieval_source_name(source)},
+          {"extractor", extractor},
+          {"params", params_to_json(params)}};
 }
 
 RetrievalConfig RetrievalConfig::from_json(const nlohmann::json& json) {
   RetrievalConfig config;
-  config.method = string_field(json, "method", "map retrieval");
-  config.source = string_field(json, "source", "map retrieval");
+  config.method = parse_retrieval_method(string_field(json, "method", "map retrieval"), "map retrieval method");
+  config.source = parse_retrieval_source(string_field(json, "source", "map retrieval"), "map retrieval source");
   config.extractor = string_field(json, "extractor", "map retrieval");
   config.params = params_from_json(json.value("params", nlohmann::json::object()), "map retrieval");
-  config.check();
   return config;
-}
-
-void RetrievalConfig::check() const {
-  if (method != "vlad" && method != "none") fail("retrieval: expected vlad or none, got '{}'", method);
-  if (source != "original" && source != "obfuscated") {
-    fail("retrieval source: expected original or obfuscated, got '{}'", source);
-  }
 }
 
 uint64_t image_seed(uint64_t seed, const std::string& name) {

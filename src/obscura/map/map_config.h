@@ -19,20 +19,30 @@ struct FeatureConfig {
   static FeatureConfig from_json(const nlohmann::json& json);
 };
 
-// How references are retrieved for a query. `method` "vlad" trains a VLAD vocabulary on
-// the map's local features of `source` images: "original" images, as the paper does
+enum class RetrievalMethod {
+  kVlad,  // a VLAD vocabulary trained on the map's local features
+  kNone,  // every reference is matched (small maps)
+};
+// "vlad" | "none"; throws naming `field` otherwise.
+RetrievalMethod parse_retrieval_method(const std::string& name, const std::string& field = "retrieval.method");
+std::string retrieval_method_name(RetrievalMethod method);
+
+// The images global descriptors are computed on: "original" images, as the paper does
 // (the client computes the query's descriptor on its original photo; a pooled global
-// descriptor is not considered to leak image detail), or "obfuscated" images. "none"
-// matches every reference (small maps). Extra VLAD options go in `params`.
+// descriptor is not considered to leak image detail), or "obfuscated" images.
+enum class RetrievalSource { kOriginal, kObfuscated };
+RetrievalSource parse_retrieval_source(const std::string& name, const std::string& field = "retrieval.source");
+std::string retrieval_source_name(RetrievalSource source);
+
+// How references are retrieved for a query. Extra VLAD options go in `params`.
 struct RetrievalConfig {
-  std::string method = "vlad";
-  std::string source = "original";
+  RetrievalMethod method = RetrievalMethod::kVlad;
+  RetrievalSource source = RetrievalSource::kOriginal;
   std::string extractor = "rootsift";  // local features VLAD aggregates
   Params params;
 
   nlohmann::json to_json() const;
   static RetrievalConfig from_json(const nlohmann::json& json);
-  void check() const;
 };
 
 // The seed used to obfuscate one image: a map's seed mixed with the image name, so every

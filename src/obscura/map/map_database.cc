@@ -94,12 +94,14 @@ MapDatabase MapDatabase::open(const fs::path& path, bool writable) {
   return MapDatabase(std::move(db));
 }
 
+std::string map_state_name(MapState state) { return state == MapState::kComplete ? "complete" : "building"; }
+
 void MapDatabase::write_metadata(const MapMetadata& metadata) {
   SqliteTransaction transaction(*db_);
   put_meta(*db_, "obfuscation", metadata.obfuscation.dump());
   put_meta(*db_, "features", metadata.features.dump());
   put_meta(*db_, "retrieval", metadata.retrieval.dump());
-  put_meta(*db_, "state", metadata.state);
+  put_meta(*db_, "state", map_state_name(metadata.state));
   put_meta(*db_, "seed", std::to_string(metadata.seed));
   put_meta(*db_, "obscura_version", metadata.obscura_version);
   put_meta(*db_, "created_at", metadata.created_at);
@@ -111,7 +113,12 @@ MapMetadata MapDatabase::read_metadata() {
   metadata.obfuscation = parse_meta_json(*db_, "obfuscation");
   metadata.features = parse_meta_json(*db_, "features");
   metadata.retrieval = parse_meta_json(*db_, "retrieval");
-  metadata.state = meta_value(*db_, "state");
+  const std::string state = meta_value(*db_, "state");
+  if (state == "complete") {
+    metadata.state = MapState::kComplete;
+  } else if (state != "building") {
+    fail("{}: map metadata 'state': expected building or complete, got '{}'", path().string(), state);
+  }
   try {
     metadata.seed = std::stoull(meta_value(*db_, "seed"));
   } catch (const std::exception&) {
@@ -122,9 +129,9 @@ MapMetadata MapDatabase::read_metadata() {
   return metadata;
 }
 
-void MapDatabase::set_state(const std::string& state) {
+void MapDatabase::set_state(MapState state) {
   SqliteTransaction transaction(*db_);
-  put_meta(*db_, "state", state);
+  put_meta(*db_, "state", map_state_name(state));
   transaction.commit();
 }
 

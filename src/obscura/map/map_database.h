@@ -15,12 +15,18 @@
 
 namespace obscura {
 
+enum class MapState {
+  kBuilding,  // references are being added
+  kComplete,  // ready to localize queries
+};
+std::string map_state_name(MapState state);  // "building" | "complete", as stored
+
 // What a map records about how it was made; a query is checked against it.
 struct MapMetadata {
   nlohmann::json obfuscation;  // ObfuscationScheme::to_json()
   nlohmann::json features;     // extractor name + parameters
   nlohmann::json retrieval;    // global descriptor name + parameters
-  std::string state;           // "building" while references are added, then "complete"
+  MapState state = MapState::kBuilding;
   uint64_t seed = 0;
   std::string obscura_version;
   std::string created_at;      // ISO 8601, UTC
@@ -54,7 +60,7 @@ class MapDatabase {
 
   void write_metadata(const MapMetadata& metadata);
   MapMetadata read_metadata();
-  void set_state(const std::string& state);
+  void set_state(MapState state);
 
   // Inserts or replaces one reference, and its staged build data when given, in one
   // transaction.

@@ -29,7 +29,7 @@ TEST(MapDatabase, StoresReferencesAndMetadata) {
     metadata.obfuscation = {{"method", "segment"}, {"params", {{"render", "borders"}}}};
     metadata.features = {{"name", "sift"}};
     metadata.retrieval = {{"name", "vlad"}};
-    metadata.state = "building";
+    metadata.state = MapState::kBuilding;
     metadata.seed = 17;
     metadata.obscura_version = "test";
     metadata.created_at = "2026-12-14T00:00:00Z";
@@ -37,11 +37,11 @@ TEST(MapDatabase, StoresReferencesAndMetadata) {
     map.put_reference(example_reference("b.jpg"));
     map.put_reference(example_reference("a.jpg"));
     map.put_blob("vocabulary", "vocab");
-    map.set_state("complete");
+    map.set_state(MapState::kComplete);
   }
   MapDatabase map = MapDatabase::open(path);
   const MapMetadata metadata = map.read_metadata();
-  EXPECT_EQ(metadata.state, "complete");
+  EXPECT_EQ(metadata.state, MapState::kComplete);
   EXPECT_EQ(metadata.seed, 17u);
   EXPECT_EQ(metadata.obfuscation["params"]["render"], "borders");
   EXPECT_EQ(map.count_references(), 2);

@@ -7,10 +7,10 @@
 
 namespace obscura {
 
-RerankScore parse_rerank_score(const std::string& name) {
+RerankScore parse_rerank_score(const std::string& name, const std::string& field) {
   if (name == "inliers") return RerankScore::kInliers;
   if (name == "parallax") return RerankScore::kParallax;
-  fail("--rerank: expected parallax or inliers, got '{}'", name);
+  fail("{}: expected parallax or inliers, got '{}'", field, name);
 }
 
 std::string rerank_score_name(RerankScore score) { return score == RerankScore::kInliers ? "inliers" : "parallax"; }

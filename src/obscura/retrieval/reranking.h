@@ -20,7 +20,8 @@ enum class RerankScore {
   // distance of their centre from the query's.
   kParallax,
 };
-RerankScore parse_rerank_score(const std::string& name);  // "inliers" | "parallax"
+// "inliers" | "parallax"; throws naming `field` otherwise.
+RerankScore parse_rerank_score(const std::string& name, const std::string& field = "rerank.score");
 std::string rerank_score_name(RerankScore score);
 
 struct RerankingOptions {

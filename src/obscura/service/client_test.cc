@@ -13,7 +13,7 @@ namespace {
 
 TEST(MapInfo, FromJsonNamesWhatIsMissing) {
   RetrievalConfig no_retrieval;
-  no_retrieval.method = "none";
+  no_retrieval.method = RetrievalMethod::kNone;
   const nlohmann::json good = {{"scheme", {{"method", "canny"}, {"params", nlohmann::json::object()}}},
                                {"query_form", "two-valued"},
                                {"references", 5},
@@ -23,7 +23,7 @@ TEST(MapInfo, FromJsonNamesWhatIsMissing) {
   EXPECT_EQ(info.scheme.method, "canny");
   EXPECT_FALSE(info.scheme.params.values().empty()) << "the scheme comes back resolved";
   EXPECT_EQ(info.references, 5);
-  EXPECT_EQ(info.retrieval.method, "none");
+  EXPECT_EQ(info.retrieval.method, RetrievalMethod::kNone);
   nlohmann::json missing = good;
   missing.erase("query_form");
   EXPECT_THROW(MapInfo::from_json(missing), Error);

@@ -50,16 +50,16 @@ LocalizeOptions parse_options(const nlohmann::json& json, const LocalizeOptions&
     if (key == "solver") {
       if (!value.is_string()) bad_request("query.options.solver: expected \"e5p1\" or \"lt\"");
       try {
-        options.solver = parse_pose_solver(value.get<std::string>());
+        options.solver = parse_pose_solver(value.get<std::string>(), "query.options.solver");
       } catch (const Error& e) {
-        bad_request(fmt::format("query.options.solver: {}", e.what()));
+        bad_request(e.what());
       }
     } else if (key == "top_k" || key == "min_inliers") {
       if (!value.is_number_integer()) bad_request(fmt::format("query.options.{}: expected an integer", key));
       (key == "top_k" ? options.top_k : options.min_inliers) = value.get<int>();
     } else if (key == "ransac_seed") {
       if (!value.is_number_unsigned()) bad_request("query.options.ransac_seed: expected a non-negative integer");
-      options.seed = value.get<uint64_t>();
+      options.ransac.seed = value.get<uint64_t>();
     } else {
       bad_request(fmt::format("query.options: unknown option \"{}\" (expected solver, top_k, ransac_seed, "
                               "min_inliers)",
@@ -73,7 +73,7 @@ LocalizeOptions parse_options(const nlohmann::json& json, const LocalizeOptions&
   try {
     options.check();
   } catch (const Error& e) {
-    bad_request(fmt::format("query.options: {}", e.what()));
+    bad_request(fmt::format("query.options.{}", e.what()));
   }
   return options;
 }

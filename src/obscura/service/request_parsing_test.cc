@@ -42,7 +42,7 @@ TEST(RequestParsing, ClientJsonRoundTrips) {
   EXPECT_EQ(parsed.camera, kCamera);
   EXPECT_EQ(parsed.options.solver, PoseSolver::kLocalTriangulation);
   EXPECT_EQ(parsed.options.top_k, 4);
-  EXPECT_EQ(parsed.options.seed, 7u);
+  EXPECT_EQ(parsed.options.ransac.seed, 7u);
   EXPECT_EQ(parsed.options.min_inliers, 20);  // the server's setting
   EXPECT_EQ(parsed.image, "\x89PNG...");
   ASSERT_TRUE(parsed.global_descriptor.has_value());
@@ -67,12 +67,13 @@ TEST(RequestParsing, MalformedRequestsNameTheField) {
   const std::string camera = query_json("q", kCamera, {})["camera"].dump();
   EXPECT_NE(refusal(parts(R"({"camera": )" + camera + R"(, "extra": 1})")).find("unknown key \"extra\""),
             std::string::npos);
-  EXPECT_NE(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"top_k": 0}})")).find("top-k"),
+  EXPECT_NE(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"top_k": 0}})")).find("query.options.top_k: expected >= 1"),
             std::string::npos);
   EXPECT_NE(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"top_k": 500}})")).find("limit of 50"),
             std::string::npos);
-  EXPECT_NE(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"solver": "p4p"}})")).find("solver"),
-            std::string::npos);
+  // The field the client sent, not the server's command-line flag.
+  EXPECT_EQ(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"solver": "p4p"}})")),
+            "query.options.solver: expected e5p1 or lt, got 'p4p'");
   EXPECT_NE(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"max_error": 3}})"))
                 .find("unknown option \"max_error\""),
             std::string::npos);

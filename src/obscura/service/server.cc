@@ -6,6 +6,7 @@
 
 #include <httplib.h>
 
+#include "obscura/localization/localization_json.h"
 #include "obscura/map/map_config.h"
 #include "obscura/map/map_database.h"
 #include "obscura/service/api_key.h"
@@ -182,7 +183,7 @@ struct LocalizationServer::Impl {
     query.global_descriptor = request.global_descriptor;
     const LocalizationResult result = localizer.localize(query, request.options);
 
-    nlohmann::json json = result.to_json();
+    nlohmann::json json = localization_result_to_json(result);
     json["name"] = request.name;
     json["solver"] = pose_solver_name(request.options.solver);
     json["timings_ms"]["decode"] = decode_ms;
@@ -252,8 +253,8 @@ struct LocalizationServer::Impl {
     form = query_form(scheme);
     scheme_name = scheme.to_string();
     const RetrievalConfig retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
-    if (retrieval.method == "vlad") vocabulary = MapDatabase::open(map_path).get_blob("vlad_vocabulary");
-    const bool client_descriptor = vocabulary && retrieval.source == "original";
+    if (retrieval.method == RetrievalMethod::kVlad) vocabulary = MapDatabase::open(map_path).get_blob("vlad_vocabulary");
+    const bool client_descriptor = vocabulary && retrieval.source == RetrievalSource::kOriginal;
     map_json = {
         {"scheme", scheme.to_json()},
         {"scheme_name", scheme_name},
@@ -262,7 +263,7 @@ struct LocalizationServer::Impl {
         {"references", localizer.num_references()},
         {"retrieval", retrieval.to_json()},
         {"client_computes_descriptor", client_descriptor},
-        {"defaults", options.localize.to_json()},
+        {"defaults", localize_options_to_json(options.localize)},
         {"limits",
          {{"max_request_bytes", options.limits.max_request_bytes},
           {"max_pixels", options.limits.max_pixels},

@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include "obscura/io/image_codec.h"
+#include "obscura/localization/localization_json.h"
 #include "obscura/service/client.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/small_maps.h"
@@ -204,8 +205,8 @@ TEST_F(ServerTest, PosesEqualTheLibraryAndTheCliForTheSameInputsAndSeed) {
       query.camera = scene().camera(name);
       LocalizeOptions options;
       options.solver = solver;
-      options.seed = 7;
-      const nlohmann::json expected = library.localize(query, options).to_json();
+      options.ransac.seed = 7;
+      const nlohmann::json expected = localization_result_to_json(library.localize(query, options));
       ASSERT_EQ(reply.body["localized"], expected["localized"]) << name << " " << remote.solver.value();
       EXPECT_EQ(reply.body["inliers"], expected["inliers"]) << name;
       if (expected["localized"]) {

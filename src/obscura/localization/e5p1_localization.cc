@@ -1,0 +1,167 @@
+#include "obscura/localization/e5p1_localization.h"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "obscura/estimators/semi_generalized_pose.h"
+#include "obscura/localization/guided_tracks.h"
+#include "obscura/localization/lt_localization.h"
+
+namespace obscura {
+namespace {
+
+struct E5p1Estimate {
+  PoseHypothesis pose;
+  // The inlier matches as observations for local triangulation (query keypoints set).
+  std::vector<QueryObservation> inlier_observations;
+};
+
+E5p1Estimate estimate_e5p1(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                           const std::vector<Candidate>& candidates, const LocalizeOptions& options) {
+  std::vector<ReferenceView> views;
+  for (const Candidate& candidate : candidates) {
+    const LoadedReference& reference = map.references[candidate.reference];
+    ReferenceView view;
+    view.cam_from_world = reference.cam_from_world;
+    view.camera = reference.camera;
+    add_matched_pixels(candidate.matches, query, reference.features, &view);
+    views.push_back(std::move(view));
+  }
+  SemiGeneralizedPoseOptions pose_options;
+  pose_options.ransac = stage_ransac(options.ransac, options.max_epipolar_error_px);
+  pose_options.min_inliers = options.min_inliers;
+  const PoseEstimate estimate = estimate_semi_generalized_pose(query_camera, views, pose_options);
+
+  E5p1Estimate result;
+  PoseHypothesis& pose = result.pose;
+  pose.inlier_matches.resize(candidates.size());
+  pose.num_inliers = estimate.num_inliers;
+  pose.localized = estimate.success;
+  pose.reason = estimate.success ? "" : estimate.failure_reason;
+  pose.cam_from_world = estimate.cam_from_world;
+  if (!estimate.success) return result;
+  for (size_t v = 0; v < candidates.size() && v < estimate.inliers.size(); ++v) {
+    for (size_t m = 0; m < estimate.inliers[v].size(); ++m) {
+      if (!estimate.inliers[v][m]) continue;
+      const Match& match = candidates[v].matches[m];
+      pose.inlier_matches[v].emplace_back(views[v].query_points[m], views[v].reference_points[m]);
+      result.inlier_observations.push_back({static_cast<int>(v), views[v].query_points[m],
+                                            views[v].reference_points[m], match.query, match.confidence});
+    }
+  }
+  return result;
+}
+
+struct TrackChecked {
+  PoseHypothesis pose;
+  bool accepted = false;
+  bool refined = false;  // P3P on the points gave pose.cam_from_world
+};
+
+// The E5+1 pose checked against query points triangulated from the references alone
+// (track_check.min_agreement), and with track_check.refine_pose re-estimated from them;
+// not accepted when there are too few points or they reject the pose.
+TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<QueryPoint3D>& points,
+                               const PoseHypothesis& e5p1, const LocalizeOptions& options) {
+  const TrackCheckOptions& check = options.track_check;
+  TrackChecked checked{e5p1};
+  PoseHypothesis& pose = checked.pose;
+  pose.num_points3D = static_cast<int>(points.size());
+  pose.num_tracks_agreeing = 0;
+  if (static_cast<int>(points.size()) < check.min_tracks) {
+    // Matches seen in one reference only: the scale rests on a handful of matches.
+    if (check.min_agreement <= 0) return checked;
+    pose.localized = false;
+    pose.reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
+                              points.size(), check.min_tracks);
+    return checked;
+  }
+  if (check.refine_pose) {
+    const PoseEstimate refined =
+        estimate_pose_from_points(query_camera, points, options, std::min(options.min_inliers, check.min_tracks));
+    if (refined.success) pose.cam_from_world = refined.cam_from_world;
+    checked.refined = refined.success;
+  }
+  int agreeing = 0;
+  const double max_error2 = options.max_reprojection_error_px * options.max_reprojection_error_px;
+  for (const QueryPoint3D& point : points) {
+    const Eigen::Vector3d in_query = pose.cam_from_world * point.point;
+    if (in_query.z() <= 0) continue;
+    agreeing += (query_camera.project(in_query) - point.query_point).squaredNorm() < max_error2;
+  }
+  pose.num_tracks_agreeing = agreeing;
+  if (agreeing < check.min_agreement * static_cast<double>(points.size())) {
+    pose.localized = false;
+    pose.reason = fmt::format(
+        "pose rejected: {} of the {} query points triangulated from the references reproject within {} px", agreeing,
+        points.size(), options.max_reprojection_error_px);
+    return checked;
+  }
+  checked.accepted = true;
+  return checked;
+}
+
+// Matches again along the pose's epipolar lines (see guided_tracks.h for why that does not
+// inherit E5+1's scale) and checks the E5+1 pose on the completed tracks. When their pose
+// is rejected, a second round matches along the lines of the pose those points gave, whose
+// scale no longer comes from E5+1.
+PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                                        const std::vector<Candidate>& candidates, const E5p1Estimate& e5p1,
+                                        const LocalizeOptions& options) {
+  std::vector<GuidedReference> guided_references;
+  for (const Candidate& candidate : candidates) {
+    const LoadedReference& reference = map.references[candidate.reference];
+    guided_references.push_back({&reference.camera, reference.cam_from_world, &reference.features});
+  }
+  const std::vector<PosedReference> posed = posed_references(map, candidates);
+  PoseHypothesis base = e5p1.pose;
+  base.tracks_from_guided_matching = true;
+  TrackChecked checked{base};
+  Rigid3d guide = e5p1.pose.cam_from_world;
+  for (int round = 0; round < 2; ++round) {
+    std::vector<QueryObservation> completed = e5p1.inlier_observations;
+    const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
+        query, query_camera, guide, guided_references, options.guided.matching, options.matching.matches_per_pair);
+    completed.insert(completed.end(), guided.begin(), guided.end());
+    // Two references triangulate any pair of matches on the query ray's epipolar lines
+    // when their centres and the query's are nearly collinear (the layout that makes the
+    // scale weak), so a wrong guided match still gives a point, and the share of points
+    // agreeing with the right pose would mean little. A third reference that sees the
+    // point where the first two put it does not depend on the query: only such points
+    // are kept.
+    std::vector<QueryPoint3D> points = triangulate_observations(completed, posed, options.triangulation);
+    std::erase_if(points, [](const QueryPoint3D& point) { return point.references.size() < 3; });
+    checked = check_with_tracks(query_camera, points, base, options);
+    if (checked.accepted || !checked.refined) break;
+    guide = checked.pose.cam_from_world;
+  }
+  return checked.pose;
+}
+
+}  // namespace
+
+PoseHypothesis localize_e5p1(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                             const std::vector<Candidate>& candidates, const LocalizeOptions& options) {
+  const E5p1Estimate e5p1 = estimate_e5p1(map, query_camera, query, candidates, options);
+  const TrackCheckOptions& check = options.track_check;
+  if (!e5p1.pose.localized || (check.min_agreement <= 0 && !check.refine_pose)) return e5p1.pose;
+
+  // The tracks, from the pose's inlier matches only: outliers would add tracks that
+  // disagree with any pose.
+  const std::vector<QueryPoint3D> inlier_points =
+      triangulate_observations(e5p1.inlier_observations, posed_references(map, candidates), options.triangulation);
+  const TrackChecked from_inlier_tracks = check_with_tracks(query_camera, inlier_points, e5p1.pose, options);
+  if (!options.guided.tracks) return from_inlier_tracks.pose;
+  const PoseHypothesis from_guided_tracks =
+      check_with_guided_tracks(map, query_camera, query, candidates, e5p1, options);
+  // Both poses rest on points triangulated from the references alone; as in RANSAC, the
+  // one more of them agree with wins.
+  if (from_inlier_tracks.accepted && (!from_guided_tracks.localized || from_guided_tracks.num_tracks_agreeing <=
+                                                                           from_inlier_tracks.pose.num_tracks_agreeing)) {
+    return from_inlier_tracks.pose;
+  }
+  return from_guided_tracks;
+}
+
+}  // namespace obscura

@@ -1,0 +1,25 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "obscura/geometry/rigid3d.h"
+#include "obscura/localization/localization_result.h"
+#include "obscura/localization/localize_options.h"
+
+namespace obscura {
+
+// The JSON the CLI, the service and evaluation reports write; the library structs stay
+// typed.
+
+// {"qvec": [w, x, y, z], "tvec": [x, y, z]}
+nlohmann::json pose_to_json(const Rigid3d& pose);
+
+// Flat keys, as reports and /v1/info have always shown them ("top_k", "rerank",
+// "e5p1_min_tracks", ...).
+nlohmann::json localize_options_to_json(const LocalizeOptions& options);
+
+// {"localized", "reason" | "pose", "inliers", "references": [...], "timings_ms"
+//  [, "points3D", "refinement", "tracks_agreeing", "guided_tracks", "fallback"]}
+nlohmann::json localization_result_to_json(const LocalizationResult& result);
+
+}  // namespace obscura

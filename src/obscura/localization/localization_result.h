@@ -1,0 +1,65 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "obscura/geometry/rigid3d.h"
+#include "obscura/localization/localize_options.h"
+#include "obscura/localization/pose_hypothesis.h"
+
+namespace obscura {
+
+// One reference used for a query.
+struct ReferenceOutcome {
+  std::string name;
+  float retrieval_score = 0;
+  // With re-ranking: whether the two-view verification passed, and the median parallax
+  // (degrees) of its inliers.
+  bool verified = false;
+  int verified_inliers = 0;
+  double median_parallax_deg = 0;
+  int matches = 0;
+  int inliers = 0;
+  InlierMatches inlier_matches;  // for reports
+};
+
+struct StageTimings {
+  // rerank: the two-view verification of the matched shortlist (the shortlist's matching
+  // is in match).
+  double obfuscate_ms = 0, extract_ms = 0, retrieve_ms = 0, match_ms = 0, rerank_ms = 0, pose_ms = 0, total_ms = 0;
+};
+
+// What the segment refinement used and whether it changed the pose.
+struct RefinementReport {
+  PoseRefinement method = PoseRefinement::kNone;
+  int centroid_matches = 0;
+  int centroid_inliers = 0;
+  bool applied = false;
+  std::string skipped;  // why it did not run; empty when it did
+};
+
+struct LocalizationResult {
+  bool localized = false;
+  std::string reason;            // why not, when !localized
+  Rigid3d cam_from_world;
+  int num_inliers = 0;
+  int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
+  int num_tracks_agreeing = 0;   // E5+1 with the track check: tracks the pose reprojects
+  bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
+  std::string solver_fallback;   // E5+1 with lt_fallback: "lt (e5p1: why it failed)" when LT gave the pose
+  std::vector<ReferenceOutcome> references;
+  // Every reference retrieved (and re-ranked), best first, before those with too few
+  // matches were dropped from `references` (which lists the rest in the same order).
+  std::vector<std::string> retrieved;
+  StageTimings timings;
+  cv::Mat obfuscated_query;      // the image the query was matched as
+  // With a refinement: the pose before it (equal to cam_from_world when the refinement
+  // found too little to work with), and what it used.
+  std::optional<Rigid3d> unrefined_cam_from_world;
+  std::optional<RefinementReport> refinement;
+};
+
+}  // namespace obscura

@@ -1,0 +1,135 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "obscura/estimators/ransac_options.h"
+#include "obscura/localization/guided_matching.h"
+#include "obscura/localization/local_triangulation.h"
+#include "obscura/localization/segment_matching.h"
+#include "obscura/retrieval/reranking.h"
+
+namespace obscura {
+
+enum class PoseSolver {
+  kE5p1,                // semi-generalized relative pose (E5+1) LO-RANSAC
+  kLocalTriangulation,  // triangulate from the references, then P3P LO-RANSAC
+};
+// Throws naming `field` when `name` is neither "e5p1" nor "lt".
+PoseSolver parse_pose_solver(const std::string& name, const std::string& field = "solver");
+std::string pose_solver_name(PoseSolver solver);
+
+// What refines the pose after it was estimated from the local feature matches.
+enum class PoseRefinement {
+  kNone,
+  // Segment schemes: one match between the centroids of each pair of corresponding query
+  // and reference segments (see segment_matching.h); the pose is refined on those alone.
+  kSegments,
+  // The centroid matches added to the feature inliers in a final local optimisation.
+  kSegmentsAndFeatures,
+};
+// "none" | "segments" | "segments+features"
+PoseRefinement parse_pose_refinement(const std::string& name, const std::string& field = "refinement.method");
+std::string pose_refinement_name(PoseRefinement refinement);
+
+// Second retrieval stage (retrieval/reranking.h): the first `shortlist` references by
+// global similarity (0: top_k) are matched with the query, verified by a two-view
+// relative pose (Sampson error within max_epipolar_error_px, `min_inliers` inliers) and
+// ordered by `score`; the first top_k are used. No score: the global order. With the
+// shortlist at top_k this reorders (for reports and evaluation) the references the
+// localizer matches anyway, for a few milliseconds of RANSAC each, and leaves the pose
+// as it is; a longer shortlist costs its extra matching.
+struct RerankOptions {
+  std::optional<RerankScore> score = RerankScore::kParallax;
+  int shortlist = 0;
+  int min_inliers = 15;
+  void check(int top_k) const;
+};
+
+struct MatchingOptions {
+  int matches_per_pair = 1024;        // most confident matches kept per pair (the paper's 1024; 0: all)
+  int min_matches_per_reference = 8;  // references with fewer matches are not used
+  void check() const;
+};
+
+// Local triangulation (LT, and E5+1's tracks): query points within merge_radius_px form
+// one track (dense matches; sparse keypoints are linked by identity), and the gates of
+// the triangulation.
+struct TriangulationOptions {
+  double merge_radius_px = 5.0;
+  LocalTriangulationOptions gates;  // min_angle_deg, max_error_px
+  void check() const;
+};
+
+// E5+1 fixes the query's scale from epipolar geometry alone, which is weak when the
+// reference centres lie near a line through the query: a wrong pose can explain the
+// matches. Query keypoints matched in two references are triangulated from the
+// references' poses alone; fewer than `min_tracks` such points, or fewer than
+// `min_agreement` of them reprojecting into the query within max_reprojection_error_px,
+// rejects the pose (min_agreement 0: no check). With `refine_pose`, when at least
+// min_tracks points exist, the pose is re-estimated from them by P3P LO-RANSAC (the
+// E5+1 inliers filter the matches, the points fix the scale).
+struct TrackCheckOptions {
+  double min_agreement = 0.5;
+  int min_tracks = 10;
+  bool refine_pose = true;
+  void check() const;
+};
+
+// Matching again along the epipolar lines of a pose found (guided_matching.h).
+struct GuidedOptions {
+  // E5+1: match the query along the E5+1 pose's epipolar lines in every reference
+  // (guided_tracks.h), add those matches to the inlier tracks and refine and check once
+  // more on the points three references agree on. Their pose is kept when the check
+  // accepts it with more agreeing points than the inlier tracks' pose, or when that one
+  // was rejected.
+  bool tracks = true;
+  // Rounds of guided matching after the pose: the query is matched again along the
+  // pose's lines in each reference and the pose estimated again.
+  int rounds = 0;
+  GuidedMatchingOptions matching;  // band around each line (reference px), ratio test
+  void check() const;
+};
+
+struct RefinementOptions {
+  PoseRefinement method = PoseRefinement::kNone;
+  // Sampson threshold (px) for the centroid (and feature) matches the refinement uses.
+  // Centroids move when a segment grows or shrinks, so it is looser than E5+1's.
+  double max_error_px = 4.0;
+  SegmentMatchingOptions segment_matching;
+  void check() const;
+};
+
+struct LocalizeOptions {
+  PoseSolver solver = PoseSolver::kE5p1;
+  int top_k = 10;  // references retrieved and matched
+  RerankOptions rerank;
+  MatchingOptions matching;
+  // Inlier thresholds in query pixels. The defaults suit images of 1-2 megapixels.
+  double max_epipolar_error_px = 2.0;      // E5+1 and re-ranking: Sampson error
+  double max_reprojection_error_px = 4.0;  // LT and the track check: reprojection error
+  TriangulationOptions triangulation;
+  int min_inliers = 12;  // fewer: "not localized"
+  // Seed and iterations of every pose RANSAC; each stage sets max_error to its threshold
+  // (see stage_ransac), so ransac.max_error is not used.
+  RansacOptions ransac;
+  TrackCheckOptions track_check;
+  GuidedOptions guided;
+  // E5+1: when no pose survives (E5+1 failed, or the track check rejected every pose),
+  // localize by local triangulation on all matches instead. Off by default: the pose is
+  // then not E5+1's, and results report it ("fallback").
+  bool lt_fallback = false;
+  RefinementOptions refinement;
+
+  // Throws obscura::Error naming the field path ("rerank.shortlist: expected ...").
+  void check() const;
+};
+
+// References retrieved by global similarity: the re-ranking shortlist, or top_k.
+int references_retrieved(const LocalizeOptions& options);
+
+// options.ransac with the inlier threshold of one stage; min_iterations is capped at
+// max_iterations, so a small --ransac-max-iterations alone is valid.
+RansacOptions stage_ransac(const RansacOptions& ransac, double max_error);
+
+}  // namespace obscura

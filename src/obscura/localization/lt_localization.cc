@@ -1,0 +1,80 @@
+#include "obscura/localization/lt_localization.h"
+
+#include <fmt/format.h>
+
+#include "obscura/estimators/absolute_pose.h"
+
+namespace obscura {
+
+std::vector<PosedReference> posed_references(const LoadedMap& map, const std::vector<Candidate>& candidates) {
+  std::vector<PosedReference> posed;
+  for (const Candidate& candidate : candidates) {
+    const LoadedReference& reference = map.references[candidate.reference];
+    posed.push_back({&reference.camera, reference.cam_from_world});
+  }
+  return posed;
+}
+
+std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObservation>& observations,
+                                                   const std::vector<PosedReference>& references,
+                                                   const TriangulationOptions& options) {
+  return triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), references,
+                                  options.gates);
+}
+
+PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<QueryPoint3D>& points,
+                                       const LocalizeOptions& options, int min_inliers) {
+  std::vector<Eigen::Vector2d> points2D;
+  std::vector<Eigen::Vector3d> points3D;
+  std::vector<float> scores;
+  for (const QueryPoint3D& point : points) {
+    points2D.push_back(point.query_point);
+    points3D.push_back(point.point);
+    scores.push_back(point.confidence);
+  }
+  AbsolutePoseOptions pose_options;
+  pose_options.ransac = stage_ransac(options.ransac, options.max_reprojection_error_px);
+  pose_options.min_inliers = min_inliers;
+  return estimate_absolute_pose(camera, points2D, points3D, pose_options, scores);
+}
+
+PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                           const std::vector<Candidate>& candidates, const LocalizeOptions& options) {
+  std::vector<QueryObservation> observations;
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    const Features& reference = map.references[candidates[c].reference].features;
+    for (const Match& match : candidates[c].matches) {
+      const Keypoint& q = query.keypoints[match.query];
+      const Keypoint& r = reference.keypoints[match.reference];
+      observations.push_back({static_cast<int>(c), Eigen::Vector2d(q.x, q.y), Eigen::Vector2d(r.x, r.y), match.query,
+                              match.confidence});
+    }
+  }
+  const std::vector<QueryPoint3D> points =
+      triangulate_observations(observations, posed_references(map, candidates), options.triangulation);
+  PoseHypothesis pose;
+  pose.inlier_matches.resize(candidates.size());
+  pose.num_points3D = static_cast<int>(points.size());
+  if (points.size() < 3) {
+    pose.reason = fmt::format("too few triangulated points: {} (need matches of one query point in two references)",
+                              points.size());
+    return pose;
+  }
+  const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
+  pose.num_inliers = estimate.num_inliers;
+  if (estimate.success && !estimate.inliers.empty()) {
+    for (size_t p = 0; p < points.size(); ++p) {
+      if (!estimate.inliers[0][p]) continue;
+      for (size_t r = 0; r < points[p].references.size(); ++r) {
+        pose.inlier_matches[points[p].references[r]].emplace_back(points[p].query_point,
+                                                                  points[p].reference_points[r]);
+      }
+    }
+  }
+  pose.localized = estimate.success;
+  pose.reason = estimate.success ? "" : estimate.failure_reason;
+  pose.cam_from_world = estimate.cam_from_world;
+  return pose;
+}
+
+}  // namespace obscura

@@ -1,0 +1,36 @@
+#pragma once
+
+#include <vector>
+
+#include "obscura/estimators/pose_estimate.h"
+#include "obscura/features/features.h"
+#include "obscura/localization/candidates.h"
+#include "obscura/localization/local_triangulation.h"
+#include "obscura/localization/localize_options.h"
+#include "obscura/localization/pose_hypothesis.h"
+#include "obscura/localization/query_tracks.h"
+#include "obscura/map/loaded_map.h"
+
+namespace obscura {
+
+// Local triangulation: the query's matches are linked into tracks through the query,
+// triangulated from the references' known poses, and the pose estimated from those 2D-3D
+// correspondences by P3P LO-RANSAC.
+PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                           const std::vector<Candidate>& candidates, const LocalizeOptions& options);
+
+// The candidates' references with their known poses, in the candidates' order.
+std::vector<PosedReference> posed_references(const LoadedMap& map, const std::vector<Candidate>& candidates);
+
+// Observations linked into tracks (triangulation.merge_radius_px) and triangulated.
+std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObservation>& observations,
+                                                   const std::vector<PosedReference>& references,
+                                                   const TriangulationOptions& options);
+
+// P3P LO-RANSAC on query points triangulated from the references, with the localizer's
+// reprojection threshold and RANSAC settings; the points' confidences order the PROSAC
+// sampling.
+PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<QueryPoint3D>& points,
+                                       const LocalizeOptions& options, int min_inliers);
+
+}  // namespace obscura
