@@ -45,7 +45,7 @@ void MatchingOptions::check() const {
   }
 }
 
-void TriangulationOptions::check() const {
+void TrackTriangulationOptions::check() const {
   if (!(merge_radius_px >= 0)) fail("triangulation.merge_radius_px: expected >= 0, got {}", merge_radius_px);
   if (!(gates.min_angle_deg >= 0)) fail("triangulation.gates.min_angle_deg: expected >= 0, got {}", gates.min_angle_deg);
   if (!(gates.max_error_px > 0)) fail("triangulation.gates.max_error_px: expected > 0, got {}", gates.max_error_px);

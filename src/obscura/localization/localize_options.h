@@ -55,7 +55,7 @@ struct MatchingOptions {
 // Local triangulation (LT, and E5+1's tracks): query points within merge_radius_px form
 // one track (dense matches; sparse keypoints are linked by identity), and the gates of
 // the triangulation.
-struct TriangulationOptions {
+struct TrackTriangulationOptions {
   double merge_radius_px = 5.0;
   LocalTriangulationOptions gates;  // min_angle_deg, max_error_px
   void check() const;
@@ -108,7 +108,7 @@ struct LocalizeOptions {
   // Inlier thresholds in query pixels. The defaults suit images of 1-2 megapixels.
   double max_epipolar_error_px = 2.0;      // E5+1 and re-ranking: Sampson error
   double max_reprojection_error_px = 4.0;  // LT and the track check: reprojection error
-  TriangulationOptions triangulation;
+  TrackTriangulationOptions triangulation;
   int min_inliers = 12;  // fewer: "not localized"
   // Seed and iterations of every pose RANSAC; each stage sets max_error to its threshold
   // (see stage_ransac), so ransac.max_error is not used.

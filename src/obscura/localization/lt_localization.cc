@@ -17,7 +17,7 @@ std::vector<PosedReference> posed_references(const LoadedMap& map, const std::ve
 
 std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObservation>& observations,
                                                    const std::vector<PosedReference>& references,
-                                                   const TriangulationOptions& options) {
+                                                   const TrackTriangulationOptions& options) {
   return triangulate_query_tracks(build_query_tracks(observations, options.merge_radius_px), references,
                                   options.gates);
 }

@@ -25,7 +25,7 @@ std::vector<PosedReference> posed_references(const LoadedMap& map, const std::ve
 // Observations linked into tracks (triangulation.merge_radius_px) and triangulated.
 std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObservation>& observations,
                                                    const std::vector<PosedReference>& references,
-                                                   const TriangulationOptions& options);
+                                                   const TrackTriangulationOptions& options);
 
 // P3P LO-RANSAC on query points triangulated from the references, with the localizer's
 // reprojection threshold and RANSAC settings; the points' confidences order the PROSAC
