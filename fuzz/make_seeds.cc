@@ -12,7 +12,7 @@
 #include "obscura/io/hloc_h5.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 

@@ -9,7 +9,7 @@
 #include "bindings.h"
 #include "conversions.h"
 #include "obscura/localization/localizer.h"
-#include "obscura/localization/map_builder.h"
+#include "obscura/map/map_builder.h"
 #include "obscura/util/resources.h"
 #include "progress_callback.h"
 

@@ -11,8 +11,8 @@
 
 #include "cli_test_support.h"
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_builder.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_builder.h"
+#include "obscura/map/map_database.h"
 #include "obscura/obfuscation/batch_obfuscation.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"

@@ -1,9 +1,9 @@
-#include "obscura/localization/map_builder.h"
+#include "obscura/map/map_builder.h"
 
 #include <gtest/gtest.h>
 
 #include "obscura/io/image_codec.h"
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/retrieval/global_descriptors.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"
@@ -37,7 +37,7 @@ TEST(MapBuilder, StoresObfuscatedReferencesNeverOriginals) {
   EXPECT_FALSE(fs::exists(dir / "map.obscura.partial"));
 
   MapDatabase map = MapDatabase::open(dir / "map.obscura");
-  EXPECT_EQ(map.read_metadata().state, "complete");
+  EXPECT_EQ(map.read_metadata().state, MapState::kComplete);
   EXPECT_EQ(map.read_metadata().obfuscation["method"], "canny");
   EXPECT_TRUE(map.read_staged().empty());  // the original images' retrieval features are gone
   for (const MapReference& reference : map.read_references(/*with_images=*/true)) {

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "obscura/localization/map_database.h"
+#include "obscura/map/map_database.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"

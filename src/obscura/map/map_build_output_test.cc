@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "obscura/localization/map_builder.h"
+#include "obscura/map/map_builder.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"
