@@ -1,5 +1,5 @@
-// Maps and localization. Deliberately thin (a few keyword options): LocalizeOptions and
-// the map builder's configuration are being restructured.
+// Maps and localization. Deliberately thin: a few keyword options of LocalizeOptions and
+// of the map builder's configuration.
 
 #include <filesystem>
 #include <memory>
@@ -104,13 +104,13 @@ void bind_localization(py::module_& m) {
             LocalizeOptions options;
             options.solver = parse_pose_solver(solver);
             options.top_k = top_k;
-            options.seed = seed;
+            options.ransac.seed = seed;
             options.check();
             py::gil_scoped_release release;
             return self.localizer->localize(query, options);
           },
           py::arg("image"), py::arg("camera"), py::kw_only(), py::arg("solver") = "e5p1",
-          py::arg("top_k") = LocalizeOptions().top_k, py::arg("seed") = LocalizeOptions().seed,
+          py::arg("top_k") = LocalizeOptions().top_k, py::arg("seed") = LocalizeOptions().ransac.seed,
           py::arg("name") = "query", py::arg("already_obfuscated") = false, py::arg("obfuscation_seed") = 0,
           py::arg("exclude_reference") = "",
           "Localizes one query photo (uint8 BGR or grey) with intrinsics `camera`, as `obscura localize`:\n"
@@ -134,7 +134,7 @@ void bind_localization(py::module_& m) {
             options.model_dir = model;
             options.obfuscation = ObfuscationScheme::parse(obfuscation);
             options.features.extractor = features;
-            options.retrieval.method = retrieval;
+            options.retrieval.method = parse_retrieval_method(retrieval, "retrieval");
             options.seed = seed;
             options.jobs = jobs;
             options.exclude = exclude;

@@ -1,7 +1,6 @@
 #include "obscura/localization/localizer.h"
 
 #include <algorithm>
-#include <chrono>
 
 #include <fmt/format.h>
 
@@ -13,27 +12,11 @@
 #include "obscura/map/loaded_map.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
+#include "obscura/util/stopwatch.h"
 
 namespace obscura {
 namespace fs = std::filesystem;
 namespace {
-
-class Stopwatch {
- public:
-  double lap_ms() {
-    const auto now = std::chrono::steady_clock::now();
-    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
-    last_ = now;
-    return ms;
-  }
-  double total_ms() const {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
-  }
-
- private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  std::chrono::steady_clock::time_point last_ = start_;
-};
 
 void check_query(const QueryInput& query) {
   query.camera.validate();

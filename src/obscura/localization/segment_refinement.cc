@@ -10,7 +10,7 @@ namespace {
 std::vector<Eigen::Vector2d> keypoint_positions(const Features& features) {
   std::vector<Eigen::Vector2d> positions;
   positions.reserve(features.keypoints.size());
-  for (const Keypoint& keypoint : features.keypoints) positions.emplace_back(keypoint.x, keypoint.y);
+  for (const Keypoint& keypoint : features.keypoints) positions.push_back(keypoint.position());
   return positions;
 }
 
