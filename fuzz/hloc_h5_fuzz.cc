@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "fuzz_input.h"
-#include "obscura/io/hloc_h5.h"
+#include "obscura/features/hloc_h5.h"
 #include "obscura/util/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

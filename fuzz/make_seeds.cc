@@ -9,7 +9,7 @@
 
 #include "fuzz_input.h"
 #include "obscura/io/colmap_model.h"
-#include "obscura/io/hloc_h5.h"
+#include "obscura/features/hloc_h5.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
 #include "obscura/map/map_database.h"

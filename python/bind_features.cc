@@ -13,7 +13,7 @@
 #include "conversions.h"
 #include "obscura/features/extractor.h"
 #include "obscura/features/matcher.h"
-#include "obscura/io/hloc_h5.h"
+#include "obscura/features/hloc_h5.h"
 #include "obscura/util/resources.h"
 
 namespace obscura::python {

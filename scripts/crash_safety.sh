@@ -6,9 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 trials="${1:-20}"
 seed="${2:-1}"
-cmake --build build -j 2 --target obscura_cli obscura_localization_test obscura_eval_test >/dev/null
+cmake --build build -j 2 --target obscura_cli obscura_cli_test >/dev/null
 export OBSCURA_CRASH_TRIALS="$trials" OBSCURA_CRASH_SEED="$seed"
 status=0
-build/obscura_localization_test --gtest_filter='CrashSafety.*' | grep -E 'crash safety:|OK|FAILED|Failure|trial' || status=1
-build/obscura_eval_test --gtest_filter='CrashSafety.*' | grep -E 'crash safety:|OK|FAILED|Failure|trial' || status=1
+build/obscura_cli_test --gtest_filter='*CrashSafety*' | grep -E 'crash safety:|OK|FAILED|Failure|trial' || status=1
 exit $status

@@ -139,7 +139,7 @@ TEST(ObfuscateCli, SeedGivesTheImagesOfAMapBuiltWithThatSeed) {
   options.images_dir = scene.images_dir;
   options.model_dir = scene.model_dir;
   options.obfuscation = ObfuscationScheme::parse(scheme);
-  options.retrieval.method = "none";
+  options.retrieval.method = RetrievalMethod::kNone;
   options.exclude = scene.queries;
   options.seed = 5;
   build_map(options, dir / "map.obscura");

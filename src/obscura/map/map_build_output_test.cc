@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include "obscura/map/map_builder.h"
-#include "obscura/testing/process.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"
 
@@ -39,18 +38,6 @@ TEST(MapBuildOutput, ExistingDirectoryIsRefusedBeforeAnyWork) {
 
   const std::string merge = error_of([&] { merge_map_shards({dir / "shard"}, dir / "existing"); });
   EXPECT_NE(merge.find("is a directory"), std::string::npos) << merge;
-}
-
-TEST(MapBuildOutput, CliSaysWhyInOneLineAndExitsNonZero) {
-  const fs::path dir = testing::temp_dir("map_build_out_dir_cli");
-  fs::create_directories(dir / "existing");
-  const testing::CommandResult run = testing::run_command(
-      testing::shell_quote(testing::cli_path().string()) + " -q map build --images " +
-      testing::shell_quote((dir / "no-images").string()) + " --model " + testing::shell_quote((dir / "no-model").string()) +
-      " --out " + testing::shell_quote((dir / "existing").string()));
-  EXPECT_NE(run.exit_code, 0);
-  EXPECT_NE(run.output.find("is a directory; expected a file path"), std::string::npos) << run.output;
-  EXPECT_EQ(run.output.find("Success"), std::string::npos) << run.output;
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ TEST(ServiceClient, RefusesUrlsItCannotUse) {
 TEST(QueryEncoder, NeverSendsAnUnobfuscatedPhotoUnlessAllowed) {
   MapInfo info;
   info.scheme = resolve_scheme(ObfuscationScheme::parse("original"));
-  info.retrieval.method = "none";
+  info.retrieval.method = RetrievalMethod::kNone;
   try {
     QueryEncoder encoder(info, std::nullopt, testing::shared_models_dir());
     ADD_FAILURE() << "an encoder for the original scheme was made without --allow-original";

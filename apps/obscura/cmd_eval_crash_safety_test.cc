@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_test_support.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"

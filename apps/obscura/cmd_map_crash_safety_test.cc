@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "cli_test_support.h"
 #include "obscura/map/map_database.h"
 #include "obscura/testing/process.h"
 #include "obscura/testing/small_maps.h"
@@ -30,7 +31,7 @@ std::string map_contents(const fs::path& path) {
   MapDatabase map = MapDatabase::open(path);
   const MapMetadata metadata = map.read_metadata();
   std::string all = metadata.obfuscation.dump() + metadata.features.dump() + metadata.retrieval.dump() +
-                    metadata.state + std::to_string(metadata.seed);
+                    map_state_name(metadata.state) + std::to_string(metadata.seed);
   for (const MapReference& reference : map.read_references(/*with_images=*/true)) {
     all += reference.name + reference.camera.to_string() + reference.image_format + sha256_hex(reference.image) +
            sha256_hex(reference.features) + sha256_hex(reference.labels);
