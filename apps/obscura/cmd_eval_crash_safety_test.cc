@@ -19,11 +19,7 @@
 namespace obscura {
 namespace {
 namespace fs = std::filesystem;
-
-int env_int(const char* name, int fallback) {
-  const char* value = std::getenv(name);
-  return value ? std::atoi(value) : fallback;
-}
+using testing::env_int;
 
 // What identifies one run's output, from every file of it; throws when a file is missing
 // or does not parse (a half-written file).

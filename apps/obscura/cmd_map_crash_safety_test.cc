@@ -20,11 +20,7 @@
 namespace obscura {
 namespace {
 namespace fs = std::filesystem;
-
-int env_int(const char* name, int fallback) {
-  const char* value = std::getenv(name);
-  return value ? std::atoi(value) : fallback;
-}
+using testing::env_int;
 
 // Everything a map holds apart from its creation time, as one digest.
 std::string map_contents(const fs::path& path) {

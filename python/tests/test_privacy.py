@@ -1,4 +1,4 @@
-"""privacy_report on a folder: readable words on the original, far fewer behind a strong blur."""
+"""privacy_report on a folder: the calibrated attacker reads words on the original, fewer behind a strong blur."""
 
 import json
 import shutil
@@ -18,7 +18,9 @@ def test_privacy_report_measures_each_scheme_and_writes_its_files(tmp_path, mode
     assert report["images"] == ["0000.jpg"]
     original, blur = report["methods"]
     assert original["text"]["rendered"] == blur["text"]["rendered"] == 8
-    assert original["text"]["exact_fraction"] >= 0.5
-    assert blur["text"]["exact_fraction"] < original["text"]["exact_fraction"]
+    # Half the words lie on surfaces in perspective, which the old whole-image attacker
+    # ("text") mostly misses; the calibrated one is the measure.
+    assert original["text_calibrated"]["exact_fraction"] >= 0.5
+    assert blur["text_calibrated"]["exact_fraction"] < original["text_calibrated"]["exact_fraction"]
     assert json.loads((tmp_path / "out" / "privacy.json").read_text())["methods"][1]["name"] == blur["name"]
     assert (tmp_path / "out" / "privacy.html").is_file()

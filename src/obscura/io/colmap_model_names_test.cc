@@ -13,15 +13,7 @@
 namespace obscura {
 namespace {
 namespace fs = std::filesystem;
-
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using testing::error_of;
 
 ColmapModel two_image_model(const std::string& first, const std::string& second) {
   ColmapModel model;

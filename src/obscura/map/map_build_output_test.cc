@@ -9,15 +9,7 @@
 namespace obscura {
 namespace {
 namespace fs = std::filesystem;
-
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using testing::error_of;
 
 // It used to build every reference, then fail with "cannot move the finished file into
 // place ...: Success" and delete the finished build.

@@ -12,15 +12,7 @@
 namespace obscura {
 namespace {
 namespace fs = std::filesystem;
-
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(ColmapRunner, OptionsAreChecked) {
   ColmapOptions options;

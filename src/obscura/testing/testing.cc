@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include "obscura/util/error.h"
+
 namespace obscura::testing {
 namespace fs = std::filesystem;
 namespace {
@@ -30,6 +32,20 @@ fs::path temp_dir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
+}
+
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+int env_int(const char* name, int fallback) {
+  const char* value = std::getenv(name);
+  return value ? std::atoi(value) : fallback;
 }
 
 }  // namespace obscura::testing

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -13,6 +14,12 @@ std::filesystem::path shared_data_dir();
 std::filesystem::path shared_models_dir();
 // A fresh, empty directory for one test, removed at process exit is not guaranteed.
 std::filesystem::path temp_dir(const std::string& name);
+
+// The message of the obscura::Error that `action` throws, or "no error".
+std::string error_of(const std::function<void()>& action);
+
+// An integer test setting from the environment (e.g. OBSCURA_CRASH_TRIALS), or `fallback`.
+int env_int(const char* name, int fallback);
 
 }  // namespace obscura::testing
 
