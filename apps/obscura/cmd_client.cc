@@ -74,10 +74,7 @@ PreparedQuery prepare(const ClientArgs& args, ServiceClient& client, const Globa
   if (!args.solver.empty()) query.options.solver = args.solver;
   if (args.top_k_option->count()) query.options.top_k = args.top_k;
   if (args.ransac_seed_option->count()) query.options.ransac_seed = args.ransac_seed;
-  const MapInfo map = client.map_info();
-  std::optional<std::string> vocabulary;
-  if (map.client_computes_descriptor) vocabulary = client.vocabulary();
-  const QueryEncoder encoder(map, vocabulary, models_dir(global.models_dir), args.allow_original);
+  const QueryEncoder encoder = query_encoder_for(client, models_dir(global.models_dir), args.allow_original);
   const cv::Mat original = read_image(args.image);
   if (original.cols != query.camera.width || original.rows != query.camera.height) {
     fail("{} is {}x{} but --camera is {}x{}", args.image, original.cols, original.rows, query.camera.width,

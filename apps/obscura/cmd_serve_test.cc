@@ -107,10 +107,7 @@ class ServeCliTest : public ::testing::Test {
   // What `obscura client localize` sends for one photo.
   EncodedQuery encoded(const std::string& name) const {
     ServiceClient c = client();
-    const MapInfo info = c.map_info();
-    const QueryEncoder encoder(info, info.client_computes_descriptor ? std::optional(c.vocabulary()) : std::nullopt,
-                               testing::shared_models_dir());
-    return encoder.encode(read_image(scene().image(name)), name, 0);
+    return query_encoder_for(c, testing::shared_models_dir()).encode(read_image(scene().image(name)), name, 0);
   }
 
   static fs::path map_, key_file_;

@@ -192,4 +192,11 @@ ServiceReply ServiceClient::localize(const EncodedQuery& query, const std::strin
   return impl_->send(std::move(request), "/v1/localize", bytes);
 }
 
+QueryEncoder query_encoder_for(ServiceClient& client, const fs::path& models_dir, bool allow_original) {
+  const MapInfo map = client.map_info();
+  std::optional<std::string> vocabulary;
+  if (map.client_computes_descriptor) vocabulary = client.vocabulary();
+  return QueryEncoder(map, vocabulary, models_dir, allow_original);
+}
+
 }  // namespace obscura

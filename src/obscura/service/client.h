@@ -115,4 +115,9 @@ class ServiceClient {
   std::unique_ptr<Impl> impl_;
 };
 
+// The encoder for the map `client` serves: its scheme, and its vocabulary when the client
+// computes the global descriptor (what `obscura client` sends).
+QueryEncoder query_encoder_for(ServiceClient& client, const std::filesystem::path& models_dir,
+                               bool allow_original = false);
+
 }  // namespace obscura
