@@ -73,6 +73,13 @@ void bind_localization(py::module_& m) {
       .def_property_readonly("pose", [](const LocalizationResult& r) { return r.cam_from_world; },
                              "Alias of cam_from_world.")
       .def_readonly("num_inliers", &LocalizationResult::num_inliers)
+      .def_property_readonly("solver", [](const LocalizationResult& r) { return pose_solver_name(r.solver); },
+                             "The solver that gave the pose: \"e5p1\" or \"lt\".")
+      .def_readonly("confidence", &LocalizationResult::confidence,
+                    "In [0, 1]: track agreement x support x reference spread (docs/accuracy.md); 0 when not "
+                    "localized.")
+      .def_readonly("fallback", &LocalizationResult::solver_fallback,
+                    "e5p1+lt: why E5+1's pose was rejected when LT gave the pose; empty otherwise.")
       .def_readonly("references", &LocalizationResult::references, "The references matched, best first.")
       .def_readonly("retrieved", &LocalizationResult::retrieved, "Every reference retrieved, best first.")
       .def_property_readonly("timings", [](const LocalizationResult& r) { return timings_dict(r.timings); },
@@ -109,12 +116,13 @@ void bind_localization(py::module_& m) {
             py::gil_scoped_release release;
             return self.localizer->localize(query, options);
           },
-          py::arg("image"), py::arg("camera"), py::kw_only(), py::arg("solver") = "e5p1",
+          py::arg("image"), py::arg("camera"), py::kw_only(), py::arg("solver") = pose_solver_name(LocalizeOptions().solver),
           py::arg("top_k") = LocalizeOptions().top_k, py::arg("seed") = LocalizeOptions().ransac.seed,
           py::arg("name") = "query", py::arg("already_obfuscated") = false, py::arg("obfuscation_seed") = 0,
           py::arg("exclude_reference") = "",
           "Localizes one query photo (uint8 BGR or grey) with intrinsics `camera`, as `obscura localize`:\n"
-          "obfuscated with the map's scheme, retrieved, matched, posed. solver \"e5p1\" or \"lt\"; top_k\n"
+          "obfuscated with the map's scheme, retrieved, matched, posed. solver \"e5p1\", \"lt\" or \"e5p1+lt\"\n"
+          "(E5+1, LT where E5+1's pose is rejected; result.solver says which gave the pose); top_k\n"
           "references; seed of RANSAC; name (the CLI uses the file name) and obfuscation_seed seed random\n"
           "colours. Every other setting is the CLI's default. Returns a LocalizationResult.")
       .def_property_readonly("num_references", [](const PyLocalizer& self) { return self.localizer->num_references(); })

@@ -69,6 +69,13 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
                 retrieval["nearest_in_top1"].get<int>(), queries, retrieval["nearest_in_top3"].get<int>(), queries,
                 retrieval["nearest_retrieved"].get<int>(), queries);
   }
+  const ConfidenceCurve confidence = confidence_curve_of(output);
+  if (!confidence.kept_share.empty() && !confidence.thresholds.empty()) {
+    const RecallThreshold& fine = confidence.thresholds[0];
+    std::printf("confidence: recall (%gm,%g°) of the 80%% most confident %.3f (all queries %.3f)\n", fine.position_m,
+                fine.orientation_deg, recall_of_most_confident(confidence, 0.8)[0],
+                recall_of_most_confident(confidence, 1.0)[0]);
+  }
   const nlohmann::json bandwidth = bandwidth_json(output);
   if (!bandwidth.is_null()) {
     std::string line = "bytes/query:";

@@ -47,8 +47,10 @@ void check_naming_flags(const LocalizeOptions& options) {
 
 void add_localize_options(CLI::App* command, LocalizeArgs* args) {
   LocalizeOptions& o = args->options;
-  command->add_option("--solver", args->solver, "Pose solver: e5p1 (semi-generalized relative pose) or lt "
-                                                "(local triangulation + P3P)")
+  command->add_option("--solver", args->solver, "Pose solver: e5p1 (semi-generalized relative pose, the paper's "
+                                                "pipeline), lt (local triangulation + P3P) or e5p1+lt (E5+1, and LT's "
+                                                "pose where E5+1's is rejected and LT's passes the same track check; "
+                                                "results name the solver that gave the pose)")
       ->capture_default_str();
   command->add_option("--top-k", o.top_k, "References retrieved and matched")->capture_default_str();
   command->add_option("--rerank", args->rerank,
@@ -87,10 +89,6 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
   command->add_option("--e5p1-guided-tracks", o.guided.tracks,
                       "E5+1: also match again along the pose's epipolar lines in every reference, triangulate the "
                       "completed tracks and keep their pose when more of their points agree with it")
-      ->capture_default_str();
-  command->add_option("--e5p1-lt-fallback", o.lt_fallback,
-                      "E5+1: when no E5+1 pose survives the track check, localize by local triangulation on all "
-                      "matches (reported as \"fallback\" in the results)")
       ->capture_default_str();
   command->add_option("--guided-rounds", o.guided.rounds,
                       "Rounds of matching again along the epipolar lines of the pose found, then re-estimating")

@@ -9,7 +9,7 @@ namespace obscura::cli {
 // The pose-estimation options shared by `localize`, `eval` and `serve`
 // (--solver, --top-k, --rerank, thresholds, --ransac-seed, --refine).
 struct LocalizeArgs {
-  std::string solver = "e5p1";
+  std::string solver = "e5p1+lt";
   std::string refine = "none";
   std::string rerank = "parallax";
   LocalizeOptions options;

@@ -330,6 +330,16 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
   if (!refinement.is_null()) input.tables.push_back(refinement_table(refinement));
   if (auto table = retrieval_table(retrieval_json(output))) input.tables.push_back(std::move(*table));
   if (auto table = bandwidth_table(bandwidth_json(output))) input.tables.push_back(std::move(*table));
+  const ConfidenceCurve confidence = confidence_curve_of(output);
+  if (!confidence.kept_share.empty() && !confidence.thresholds.empty()) {
+    const std::vector<double> top80 = recall_of_most_confident(confidence, 0.8);
+    input.charts.push_back(
+        {"Confidence", confidence_curve_svg(confidence),
+         fmt::format("Recall among the queries kept when they are ordered by the pose confidence (most confident "
+                     "first). The 80 % most confident: recall {:.3f} at ({:g} m, {:g} deg), against {:.3f} over all.",
+                     top80[0], confidence.thresholds[0].position_m, confidence.thresholds[0].orientation_deg,
+                     recall_of_most_confident(confidence, 1.0)[0])});
+  }
   write_file_atomic(out_dir / "report.html", render_report_html(input));
 }
 

@@ -90,6 +90,16 @@ nlohmann::json retrieval_json(const EvaluationOutput& output) {
   return retrieval_accuracy(details);
 }
 
+ConfidenceCurve confidence_curve_of(const EvaluationOutput& output) {
+  std::vector<QueryOutcome> outcomes;
+  std::vector<double> confidences;
+  for (const EvaluatedQuery& query : output.queries) {
+    outcomes.push_back(query.outcome);
+    confidences.push_back(query.details.is_object() ? query.details.value("confidence", 0.0) : 0.0);
+  }
+  return confidence_curve(outcomes, confidences, output.thresholds());
+}
+
 void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   fs::create_directories(dir);
   std::vector<NamedPose> poses;
@@ -111,10 +121,13 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   if (!refinement.is_null()) write_file_atomic(dir / "refinement.json", refinement.dump(2) + "\n");
   const nlohmann::json retrieval = retrieval_json(output);
   if (!retrieval.is_null()) write_file_atomic(dir / "retrieval.json", retrieval.dump(2) + "\n");
+  const nlohmann::json confidence = confidence_calibration_json(confidence_curve_of(output));
+  if (!confidence.is_null()) write_file_atomic(dir / "confidence.json", confidence.dump(2) + "\n");
 }
 
 std::vector<std::string> evaluation_file_names() {
-  return {"results.txt", "metrics.json", "details.json", "bandwidth.json", "refinement.json", "retrieval.json"};
+  return {"results.txt", "metrics.json", "details.json", "bandwidth.json", "refinement.json", "retrieval.json",
+          "confidence.json"};
 }
 
 EvaluationOutput read_evaluation(const fs::path& dir) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "obscura/eval/accuracy.h"
+#include "obscura/eval/confidence_calibration.h"
 #include "obscura/geometry/rigid3d.h"
 
 namespace obscura {
@@ -46,6 +47,10 @@ nlohmann::json refinement_summary(const EvaluationOutput& output);
 
 // retrieval_accuracy (eval/retrieval_accuracy.h) over the queries' details.
 nlohmann::json retrieval_json(const EvaluationOutput& output);
+
+// The calibration of the queries' "confidence" (details; 0 where absent, as for a query
+// not localized): confidence_calibration.h.
+ConfidenceCurve confidence_curve_of(const EvaluationOutput& output);
 
 // Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json,
 // DIR/details.json (per query: reason, retrieval, inliers, timings) and, when not null,

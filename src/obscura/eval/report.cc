@@ -132,6 +132,11 @@ std::string render_report_html(const ReportInput& input) {
     html += "</table>\n";
   }
 
+  for (const ReportChart& chart : input.charts) {
+    html += "<h2>" + html_escape(chart.title) + "</h2>\n<div>" + chart.svg + "</div>\n<p>" + html_escape(chart.caption) +
+            "</p>\n";
+  }
+
   if (!input.figures.empty()) {
     html += "<h2>Examples</h2>\n";
     for (const ReportFigure& figure : input.figures) {

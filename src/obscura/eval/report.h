@@ -22,6 +22,13 @@ struct ReportTable {
   std::vector<std::vector<std::string>> rows;
 };
 
+// A chart (inline SVG) with a caption.
+struct ReportChart {
+  std::string title;
+  std::string svg;
+  std::string caption;
+};
+
 struct ReportInput {
   std::string title;
   nlohmann::json config;
@@ -29,6 +36,7 @@ struct ReportInput {
   std::vector<QueryOutcome> outcomes;
   std::vector<std::string> reasons;  // per outcome: why it was not localized ("" if it was)
   std::vector<ReportTable> tables;
+  std::vector<ReportChart> charts;
   std::vector<ReportFigure> figures;
 };
 

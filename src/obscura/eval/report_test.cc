@@ -22,7 +22,10 @@ TEST(Report, EscapesNamesAndListsFailures) {
   input.reasons = {"too few matches", ""};
   input.summary = summarize(input.outcomes, parse_thresholds("0.05,1"));
   input.tables.push_back({"Bandwidth", {"encoding", "bytes"}, {{"bilevel-png", "65000"}}});
+  input.charts.push_back({"Confidence", "<svg id=\"chart\"></svg>", "recall < kept"});
   const std::string html = render_report_html(input);
+  EXPECT_NE(html.find("<h2>Confidence</h2>\n<div><svg id=\"chart\"></svg></div>\n<p>recall &lt; kept</p>"),
+            std::string::npos);
   EXPECT_NE(html.find("fountain &lt;test&gt;"), std::string::npos);
   EXPECT_NE(html.find("a&amp;b.jpg"), std::string::npos);
   EXPECT_NE(html.find("too few matches"), std::string::npos);

@@ -7,6 +7,7 @@
 #include "obscura/estimators/semi_generalized_pose.h"
 #include "obscura/localization/guided_tracks.h"
 #include "obscura/localization/lt_localization.h"
+#include "obscura/localization/track_check.h"
 
 namespace obscura {
 namespace {
@@ -68,6 +69,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
   TrackChecked checked{e5p1};
   PoseHypothesis& pose = checked.pose;
   pose.num_points3D = static_cast<int>(points.size());
+  pose.num_tracks_checked = static_cast<int>(points.size());
   pose.num_tracks_agreeing = 0;
   if (static_cast<int>(points.size()) < check.min_tracks) {
     // Matches seen in one reference only: the scale rests on a handful of matches.
@@ -83,19 +85,14 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     if (refined.success) pose.cam_from_world = refined.cam_from_world;
     checked.refined = refined.success;
   }
-  int agreeing = 0;
-  const double max_error2 = options.max_reprojection_error_px * options.max_reprojection_error_px;
-  for (const QueryPoint3D& point : points) {
-    const Eigen::Vector3d in_query = pose.cam_from_world * point.point;
-    if (in_query.z() <= 0) continue;
-    agreeing += (query_camera.project(in_query) - point.query_point).squaredNorm() < max_error2;
-  }
-  pose.num_tracks_agreeing = agreeing;
-  if (agreeing < check.min_agreement * static_cast<double>(points.size())) {
+  const TrackAgreement agreement =
+      track_agreement(query_camera, pose.cam_from_world, points, options.max_reprojection_error_px);
+  pose.num_tracks_agreeing = agreement.agreeing;
+  if (!passes_track_check(agreement, check)) {
     pose.localized = false;
     pose.reason = fmt::format(
-        "pose rejected: {} of the {} query points triangulated from the references reproject within {} px", agreeing,
-        points.size(), options.max_reprojection_error_px);
+        "pose rejected: {} of the {} query points triangulated from the references reproject within {} px",
+        agreement.agreeing, points.size(), options.max_reprojection_error_px);
     return checked;
   }
   checked.accepted = true;
@@ -124,14 +121,10 @@ PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& quer
     const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
         query, query_camera, guide, guided_references, options.guided.matching, options.matching.matches_per_pair);
     completed.insert(completed.end(), guided.begin(), guided.end());
-    // Two references triangulate any pair of matches on the query ray's epipolar lines
-    // when their centres and the query's are nearly collinear (the layout that makes the
-    // scale weak), so a wrong guided match still gives a point, and the share of points
-    // agreeing with the right pose would mean little. A third reference that sees the
-    // point where the first two put it does not depend on the query: only such points
-    // are kept.
-    std::vector<QueryPoint3D> points = triangulate_observations(completed, posed, options.triangulation);
-    std::erase_if(points, [](const QueryPoint3D& point) { return point.references.size() < 3; });
+    // A wrong guided match on the lines still triangulates from two references, so
+    // only points three references agree on are checked.
+    const std::vector<QueryPoint3D> points =
+        points_seen_by_three_references(triangulate_observations(completed, posed, options.triangulation));
     checked = check_with_tracks(query_camera, points, base, options);
     if (checked.accepted || !checked.refined) break;
     guide = checked.pose.cam_from_world;

@@ -68,7 +68,6 @@ nlohmann::json localize_options_to_json(const LocalizeOptions& options) {
           {"e5p1_min_tracks", options.track_check.min_tracks},
           {"e5p1_track_refinement", options.track_check.refine_pose},
           {"e5p1_guided_tracks", options.guided.tracks},
-          {"e5p1_lt_fallback", options.lt_fallback},
           {"guided_rounds", options.guided.rounds},
           {"guided_max_epipolar_distance_px", options.guided.matching.max_epipolar_distance_px},
           {"guided_ratio", options.guided.matching.ratio}};
@@ -83,12 +82,17 @@ nlohmann::json localization_result_to_json(const LocalizationResult& result) {
                          {"timings_ms", timings_to_json(result.timings)}};
   if (result.localized) {
     json["pose"] = pose_to_json(result.cam_from_world);
+    json["solver"] = pose_solver_name(result.solver);
+    json["confidence"] = result.confidence;
   } else {
     json["reason"] = result.reason;
   }
   if (result.num_points3D > 0) json["points3D"] = result.num_points3D;
   if (result.refinement) json["refinement"] = refinement_to_json(*result.refinement);
-  if (result.num_tracks_agreeing > 0) json["tracks_agreeing"] = result.num_tracks_agreeing;
+  if (result.num_tracks_checked > 0) {
+    json["tracks_checked"] = result.num_tracks_checked;
+    json["tracks_agreeing"] = result.num_tracks_agreeing;
+  }
   if (result.tracks_from_guided_matching) json["guided_tracks"] = true;
   if (!result.solver_fallback.empty()) json["fallback"] = result.solver_fallback;
   return json;

@@ -46,10 +46,13 @@ struct LocalizationResult {
   std::string reason;            // why not, when !localized
   Rigid3d cam_from_world;
   int num_inliers = 0;
+  PoseSolver solver = PoseSolver::kE5p1;  // which solver gave the pose (e5p1 or lt)
+  double confidence = 0;         // pose_confidence.h: in [0, 1], 0 when not localized
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
-  int num_tracks_agreeing = 0;   // E5+1 with the track check: tracks the pose reprojects
+  int num_tracks_checked = 0;    // the track check's points (see PoseHypothesis)
+  int num_tracks_agreeing = 0;   // of those, the ones the pose reprojects
   bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
-  std::string solver_fallback;   // E5+1 with lt_fallback: "lt (e5p1: why it failed)" when LT gave the pose
+  std::string solver_fallback;   // e5p1+lt: "lt (e5p1: why it failed)" when LT gave the pose
   std::vector<ReferenceOutcome> references;
   // Every reference retrieved (and re-ranked), best first, before those with too few
   // matches were dropped from `references` (which lists the rest in the same order).

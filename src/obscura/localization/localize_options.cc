@@ -9,10 +9,18 @@ namespace obscura {
 PoseSolver parse_pose_solver(const std::string& name, const std::string& field) {
   if (name == "e5p1") return PoseSolver::kE5p1;
   if (name == "lt") return PoseSolver::kLocalTriangulation;
-  fail("{}: expected e5p1 or lt, got '{}'", field, name);
+  if (name == "e5p1+lt") return PoseSolver::kE5p1ThenLt;
+  fail("{}: expected e5p1, lt or e5p1+lt, got '{}'", field, name);
 }
 
-std::string pose_solver_name(PoseSolver solver) { return solver == PoseSolver::kE5p1 ? "e5p1" : "lt"; }
+std::string pose_solver_name(PoseSolver solver) {
+  switch (solver) {
+    case PoseSolver::kLocalTriangulation: return "lt";
+    case PoseSolver::kE5p1ThenLt: return "e5p1+lt";
+    case PoseSolver::kE5p1: break;
+  }
+  return "e5p1";
+}
 
 PoseRefinement parse_pose_refinement(const std::string& name, const std::string& field) {
   if (name == "none") return PoseRefinement::kNone;

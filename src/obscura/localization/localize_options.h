@@ -14,8 +14,11 @@ namespace obscura {
 enum class PoseSolver {
   kE5p1,                // semi-generalized relative pose (E5+1) LO-RANSAC
   kLocalTriangulation,  // triangulate from the references, then P3P LO-RANSAC
+  // E5+1, and where its pose is rejected, LT's pose when it passes the same track check
+  // (no pose lost that a solver could give; the result says which solver gave it).
+  kE5p1ThenLt,
 };
-// Throws naming `field` when `name` is neither "e5p1" nor "lt".
+// Throws naming `field` when `name` is not "e5p1", "lt" or "e5p1+lt".
 PoseSolver parse_pose_solver(const std::string& name, const std::string& field = "solver");
 std::string pose_solver_name(PoseSolver solver);
 
@@ -101,7 +104,7 @@ struct RefinementOptions {
 };
 
 struct LocalizeOptions {
-  PoseSolver solver = PoseSolver::kE5p1;
+  PoseSolver solver = PoseSolver::kE5p1ThenLt;
   int top_k = 10;  // references retrieved and matched
   RerankOptions rerank;
   MatchingOptions matching;
@@ -115,10 +118,6 @@ struct LocalizeOptions {
   RansacOptions ransac;
   TrackCheckOptions track_check;
   GuidedOptions guided;
-  // E5+1: when no pose survives (E5+1 failed, or the track check rejected every pose),
-  // localize by local triangulation on all matches instead. Off by default: the pose is
-  // then not E5+1's, and results report it ("fallback").
-  bool lt_fallback = false;
   RefinementOptions refinement;
 
   // Throws obscura::Error naming the field path ("rerank.shortlist: expected ...").

@@ -8,7 +8,9 @@
 #include "obscura/localization/candidates.h"
 #include "obscura/localization/e5p1_localization.h"
 #include "obscura/localization/lt_localization.h"
+#include "obscura/localization/pose_confidence.h"
 #include "obscura/localization/segment_refinement.h"
+#include "obscura/localization/track_check.h"
 #include "obscura/map/loaded_map.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
@@ -40,8 +42,7 @@ ObfuscatedQuery obfuscate(const Obfuscator& obfuscator, const fs::path& models_d
           obfuscated.labels};
 }
 
-// The pose from the references with enough matches, by the chosen solver; with
-// lt_fallback, LT on all matches when no E5+1 pose survives.
+// The pose from the references with enough matches, by the chosen solver.
 struct Solved {
   std::vector<Candidate> usable;
   PoseHypothesis pose;
@@ -61,13 +62,20 @@ Solved solve(const LoadedMap& map, const Camera& camera, const Features& feature
     return solved;
   }
   solved.pose = localize_e5p1(map, camera, features, usable, options);
-  if (solved.pose.localized || !options.lt_fallback) return solved;
-  // The track refinement is local triangulation restricted to the E5+1 inliers; when no
-  // E5+1 pose survives, the same estimator runs on all matches.
+  if (solved.pose.localized || options.solver != PoseSolver::kE5p1ThenLt) return solved;
+  // LT triangulates from all matches where E5+1's tracks came from its inliers only, so it
+  // can stand where E5+1's pose failed; its pose must pass the check E5+1's had to pass.
   PoseHypothesis fallback = localize_lt(map, camera, features, usable, options);
-  if (!fallback.localized) return solved;
+  const TrackAgreement agreement{fallback.num_tracks_checked, fallback.num_tracks_agreeing};
+  if (!fallback.localized || !passes_track_check(agreement, options.track_check)) {
+    const std::string lt_reason =
+        fallback.localized ? fmt::format("track check: {} of {} points seen by three references agree",
+                                         agreement.agreeing, agreement.points)
+                           : fallback.reason;
+    solved.pose.reason = fmt::format("{}; lt: {}", solved.pose.reason, lt_reason);
+    return solved;
+  }
   fallback.solver_fallback = fmt::format("lt (e5p1: {})", solved.pose.reason);
-  fallback.tracks_from_guided_matching = solved.pose.tracks_from_guided_matching;
   solved.pose = std::move(fallback);
   return solved;
 }
@@ -98,12 +106,15 @@ std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Sol
   return outcomes;
 }
 
-void report_pose(const PoseHypothesis& pose, LocalizationResult* result) {
+void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, LocalizationResult* result) {
   result->localized = pose.localized;
   result->reason = pose.reason;
   result->cam_from_world = pose.cam_from_world;
   result->num_inliers = pose.num_inliers;
+  result->solver = pose.solver;
+  result->confidence = pose_confidence(pose, options.track_check);
   result->num_points3D = pose.num_points3D;
+  result->num_tracks_checked = pose.num_tracks_checked;
   result->num_tracks_agreeing = pose.num_tracks_agreeing;
   result->tracks_from_guided_matching = pose.tracks_from_guided_matching;
   result->solver_fallback = pose.solver_fallback;
@@ -187,7 +198,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     solved = std::move(again);
   }
 
-  report_pose(solved.pose, &result);
+  report_pose(solved.pose, options, &result);
   result.references = reference_outcomes(map, solved, result.retrieved);
   if (solved.pose.localized && options.refinement.method != PoseRefinement::kNone) {
     const RefinedPose refined = refine_with_segments(map, query.camera, obfuscated.labels, features, solved.usable,

@@ -198,26 +198,49 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
   EXPECT_LT(rotation_distance_deg(rescued.cam_from_world, truth_), 0.5);
 }
 
-// With the LT fallback, a query whose every E5+1 pose the track check rejects is
-// localized by local triangulation on all matches, and says so.
-TEST_F(LocalizerTest, E5p1LtFallbackLocalizesWhatTheTrackCheckRejects) {
+// The default e5p1+lt: a query whose E5+1 pose fails (here: an epipolar threshold no
+// match meets) is localized by LT when LT's pose passes the same track check, and the
+// result says which solver gave it; `e5p1` alone keeps E5+1's answer.
+TEST_F(LocalizerTest, E5p1ThenLtLocalizesWhatE5p1RejectsWhenLtPassesTheTrackCheck) {
   const Localizer segment = localizer("segment");
   LocalizeOptions options;
-  options.track_check.min_tracks = 1000000;
+  EXPECT_EQ(options.solver, PoseSolver::kE5p1ThenLt);
+  const LocalizationResult normal = segment.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(normal.localized) << normal.reason;
+  EXPECT_EQ(normal.solver, PoseSolver::kE5p1);  // E5+1's pose stands: LT is not asked
+  EXPECT_TRUE(normal.solver_fallback.empty());
+  EXPECT_GT(normal.confidence, 0.0);
+  EXPECT_LE(normal.confidence, 1.0);
+
+  options.max_epipolar_error_px = 1e-4;
+  options.solver = PoseSolver::kE5p1;
   const LocalizationResult rejected = segment.localize(query("0004.jpg"), options);
   ASSERT_FALSE(rejected.localized);
-  EXPECT_TRUE(rejected.solver_fallback.empty());
+  EXPECT_EQ(rejected.confidence, 0.0);
 
-  options.lt_fallback = true;
+  options.solver = PoseSolver::kE5p1ThenLt;
   const LocalizationResult result = segment.localize(query("0004.jpg"), options);
   ASSERT_TRUE(result.localized) << result.reason;
+  EXPECT_EQ(result.solver, PoseSolver::kLocalTriangulation);
   EXPECT_EQ(result.solver_fallback, "lt (e5p1: " + rejected.reason + ")");
-  EXPECT_EQ(localization_result_to_json(result)["fallback"], result.solver_fallback);
+  const nlohmann::json json = localization_result_to_json(result);
+  EXPECT_EQ(json["fallback"], result.solver_fallback);
+  EXPECT_EQ(json["solver"], "lt");
+  EXPECT_EQ(json["confidence"], result.confidence);
+  EXPECT_GE(result.num_tracks_checked, options.track_check.min_tracks);
+  EXPECT_GE(result.num_tracks_agreeing, options.track_check.min_agreement * result.num_tracks_checked);
   EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
   int inliers = 0;
   for (const ReferenceOutcome& reference : result.references) inliers += reference.inliers;
   EXPECT_GE(inliers, result.num_inliers);  // LT's inliers, one per reference a point is seen in
+
+  // LT's pose must pass the check E5+1's had to: with more points required than there
+  // are, nothing is answered, and the reason gives both solvers' failures.
+  options.track_check.min_tracks = result.num_tracks_checked + 1;
+  const LocalizationResult neither = segment.localize(query("0004.jpg"), options);
+  EXPECT_FALSE(neither.localized);
+  EXPECT_NE(neither.reason.find("; lt: track check: "), std::string::npos) << neither.reason;
 }
 
 TEST_F(LocalizerTest, BadInputsAreErrors) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "obscura/estimators/absolute_pose.h"
+#include "obscura/localization/track_check.h"
 
 namespace obscura {
 
@@ -53,6 +54,7 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
   const std::vector<QueryPoint3D> points =
       triangulate_observations(observations, posed_references(map, candidates), options.triangulation);
   PoseHypothesis pose;
+  pose.solver = PoseSolver::kLocalTriangulation;
   pose.inlier_matches.resize(candidates.size());
   pose.num_points3D = static_cast<int>(points.size());
   if (points.size() < 3) {
@@ -74,6 +76,15 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
   pose.localized = estimate.success;
   pose.reason = estimate.success ? "" : estimate.failure_reason;
   pose.cam_from_world = estimate.cam_from_world;
+  if (estimate.success) {
+    // LT's own inliers agree with its pose by construction; the points three references
+    // agree on test it as E5+1's track check tests E5+1's.
+    const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world,
+                                                     points_seen_by_three_references(points),
+                                                     options.max_reprojection_error_px);
+    pose.num_tracks_checked = agreement.points;
+    pose.num_tracks_agreeing = agreement.agreeing;
+  }
   return pose;
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "obscura/geometry/rigid3d.h"
+#include "obscura/localization/localize_options.h"
 
 namespace obscura {
 
@@ -19,10 +20,15 @@ struct PoseHypothesis {
   std::string reason;  // why not, when !localized
   Rigid3d cam_from_world;
   int num_inliers = 0;
+  PoseSolver solver = PoseSolver::kE5p1;  // which solver gave the pose (kE5p1 or kLocalTriangulation)
   int num_points3D = 0;         // LT, and E5+1 with the track check: triangulated tracks
-  int num_tracks_agreeing = 0;  // E5+1 with the track check: tracks the pose reprojects
+  // The track check (track_check.h): the points it tested and those the pose reprojects.
+  // E5+1: the tracks of its inliers (or completed ones); LT: its points seen by three
+  // references.
+  int num_tracks_checked = 0;
+  int num_tracks_agreeing = 0;
   bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
-  std::string solver_fallback;  // "lt (e5p1: why it failed)" when the LT fallback gave the pose
+  std::string solver_fallback;  // "lt (e5p1: why it failed)" when LT gave the pose for e5p1+lt
   // Per reference given to the stage, in that order.
   std::vector<InlierMatches> inlier_matches;
 };

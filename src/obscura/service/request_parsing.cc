@@ -62,7 +62,7 @@ LocalizeOptions parse_options(const nlohmann::json& json, const LocalizeOptions&
   if (!json.is_object()) bad_request("query.options: expected an object");
   for (const auto& [key, value] : json.items()) {
     if (key == "solver") {
-      if (!value.is_string()) bad_request("query.options.solver: expected \"e5p1\" or \"lt\"");
+      if (!value.is_string()) bad_request("query.options.solver: expected \"e5p1\", \"lt\" or \"e5p1+lt\"");
       try {
         options.solver = parse_pose_solver(value.get<std::string>(), "query.options.solver");
       } catch (const Error& e) {

@@ -94,7 +94,7 @@ TEST(RequestParsing, MalformedRequestsNameTheField) {
             std::string::npos);
   // The field the client sent, not the server's command-line flag.
   EXPECT_EQ(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"solver": "p4p"}})")),
-            "query.options.solver: expected e5p1 or lt, got 'p4p'");
+            "query.options.solver: expected e5p1, lt or e5p1+lt, got 'p4p'");
   EXPECT_NE(refusal(parts(R"({"camera": )" + camera + R"(, "options": {"max_error": 3}})"))
                 .find("unknown option \"max_error\""),
             std::string::npos);

@@ -236,7 +236,7 @@ struct LocalizationServer::Impl {
 
     nlohmann::json json = localization_result_to_json(result);
     json["name"] = request.name;
-    json["solver"] = pose_solver_name(request.options.solver);
+    json["solver_requested"] = pose_solver_name(request.options.solver);
     json["timings_ms"]["decode"] = decode_ms;
     json["timings_ms"]["privacy_guard"] = guard_ms;
     json["timings_ms"]["request"] = elapsed_ms(start);

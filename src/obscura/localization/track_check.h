@@ -1,0 +1,36 @@
+#pragma once
+
+#include <vector>
+
+#include "obscura/geometry/camera.h"
+#include "obscura/geometry/rigid3d.h"
+#include "obscura/localization/local_triangulation.h"
+#include "obscura/localization/localize_options.h"
+
+namespace obscura {
+
+// How many query points, triangulated from the references' known poses alone, a pose
+// reprojects into the query within a threshold. The points do not depend on the pose, so
+// the share that agrees with it tests the pose independently of how it was estimated
+// (E5+1's epipolar errors, or LT's P3P on the same points).
+struct TrackAgreement {
+  int points = 0;
+  int agreeing = 0;
+  double share() const { return points > 0 ? static_cast<double>(agreeing) / points : 0.0; }
+};
+
+TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
+                               const std::vector<QueryPoint3D>& points, double max_reprojection_error_px);
+
+// The track check: at least check.min_tracks points, and at least check.min_agreement of
+// them agreeing.
+bool passes_track_check(const TrackAgreement& agreement, const TrackCheckOptions& check);
+
+// Points that three or more references agree on. When the reference centres and the
+// query's are nearly collinear, the query ray's epipolar planes in all references nearly
+// coincide, so two references triangulate any pair of matches on those lines, right or
+// wrong, into a point; a third reference that sees the point where the first two put it
+// is a test that does not depend on the query pose.
+std::vector<QueryPoint3D> points_seen_by_three_references(std::vector<QueryPoint3D> points);
+
+}  // namespace obscura
