@@ -38,9 +38,20 @@ void set_keypoint_field(Features* f, const py::handle& value, const char* name, 
   for (size_t i = 0; i < values.size(); ++i) f->keypoints[i].*field = values[i];
 }
 
+// A uint8 array is binary (Hamming) unless `kind` says "uint8" (byte SIFT, Euclidean).
+DescriptorKind descriptor_kind_of(const cv::Mat& descriptors, const std::optional<std::string>& kind) {
+  const DescriptorKind by_type = descriptors.type() == CV_8U ? DescriptorKind::kBinary : DescriptorKind::kFloat;
+  if (!kind) return by_type;
+  for (const DescriptorKind candidate : {DescriptorKind::kFloat, DescriptorKind::kUint8, DescriptorKind::kBinary}) {
+    if (*kind == descriptor_kind_name(candidate)) return candidate;
+  }
+  throw py::value_error(fmt::format("descriptor_kind: expected float, uint8 or binary, got '{}'", *kind));
+}
+
 Features make_features(const py::handle& keypoints, const py::handle& descriptors, const py::handle& scores,
                        const py::handle& scales, const py::handle& orientations, const std::string& extractor,
-                       const std::optional<std::pair<int, int>>& image_size) {
+                       const std::optional<std::pair<int, int>>& image_size,
+                       const std::optional<std::string>& descriptor_kind) {
   Features features;
   for (const Eigen::Vector2d& xy : rows_of<2>(keypoints, "keypoints")) {
     Keypoint keypoint;
@@ -50,6 +61,7 @@ Features make_features(const py::handle& keypoints, const py::handle& descriptor
   }
   py::array holder;
   features.descriptors = matrix_from_array(descriptors, "descriptors", &holder).clone();
+  features.descriptor_kind = descriptor_kind_of(features.descriptors, descriptor_kind);
   set_keypoint_field(&features, scores, "scores", &Keypoint::score);
   set_keypoint_field(&features, scales, "scales", &Keypoint::scale);
   set_keypoint_field(&features, orientations, "orientations", &Keypoint::orientation);
@@ -119,9 +131,11 @@ void bind_features(py::module_& m) {
   py::class_<Features>(m, "Features", "The local features of one image; keypoints in COLMAP pixels.")
       .def(py::init(&make_features), py::arg("keypoints"), py::arg("descriptors"), py::kw_only(),
            py::arg("scores") = py::none(), py::arg("scales") = py::none(), py::arg("orientations") = py::none(),
-           py::arg("extractor") = "hloc", py::arg("image_size") = py::none(),
+           py::arg("extractor") = "hloc", py::arg("image_size") = py::none(), py::arg("descriptor_kind") = py::none(),
            "Features(keypoints (N, 2), descriptors (N, D) float32 or uint8, scores=None, scales=None,\n"
-           "orientations=None, extractor=\"hloc\", image_size=(width, height) or None): features computed elsewhere.")
+           "orientations=None, extractor=\"hloc\", image_size=(width, height) or None, descriptor_kind=None):\n"
+           "features computed elsewhere. descriptor_kind: float (float32), binary (uint8 bit strings, Hamming;\n"
+           "the default for uint8) or uint8 (whole numbers 0..255 compared as vectors, as obscura's SIFT).")
       .def_property_readonly(
           "keypoints",
           [](const Features& f) {
@@ -142,7 +156,9 @@ void bind_features(py::module_& m) {
                              [](const Features& f) { return keypoint_field(f, &Keypoint::orientation); },
                              "(N,) orientations in radians (0: none).")
       .def_property_readonly("descriptors", [](const Features& f) { return mat_to_array(f.descriptors); },
-                             "(N, D) float32, or uint8 for binary descriptors.")
+                             "(N, D) float32, or uint8 for binary and byte (SIFT) descriptors.")
+      .def_property_readonly("descriptor_kind", [](const Features& f) { return descriptor_kind_name(f.descriptor_kind); },
+                             "float, uint8 (SIFT: whole numbers, Euclidean) or binary (Hamming).")
       .def_readonly("extractor", &Features::extractor, "Which extractor made them.")
       .def_property_readonly("image_size",
                              [](const Features& f) { return py::make_tuple(f.image_size.width, f.image_size.height); },
@@ -150,7 +166,7 @@ void bind_features(py::module_& m) {
       .def("__len__", &Features::size)
       .def("__repr__", [](const Features& f) {
         return fmt::format("Features({} keypoints, {}, {}x{} {})", f.size(), f.extractor, f.descriptors.rows,
-                           f.descriptors.cols, f.binary() ? "uint8" : "float32");
+                           f.descriptors.cols, descriptor_kind_name(f.descriptor_kind));
       });
 
   m.def("extractor_names", &extractor_names, "The extractor names extract() accepts.");

@@ -9,10 +9,6 @@
 
 #include <gtest/gtest.h>
 
-#include "obscura/features/extractor.h"
-#include "obscura/io/image_codec.h"
-#include "obscura/testing/scenes.h"
-#include "obscura/testing/testing.h"
 #include "obscura/util/random.h"
 
 namespace obscura {
@@ -69,27 +65,6 @@ TEST(DotProducts, CloseOnArbitraryFloats) {
       EXPECT_NEAR(out[i * database + j],
                   reference_dot(&q[static_cast<size_t>(i) * dim], &db[static_cast<size_t>(j) * dim], dim), 1e-4);
     }
-  }
-}
-
-// What makes the SIFT path exact: OpenCV's SIFT descriptors hold whole numbers 0..255, and
-// their dot products stay below 2^24, where floats count exactly in any summation order.
-TEST(DotProducts, SiftDescriptorsAreSmallWholeNumbers) {
-  OBSCURA_REQUIRE_DATA();
-  cv::Mat image = read_image(testing::fountain_dir() / "images/0005.jpg");
-  const Features features = make_extractor("sift", Params(), "")->extract(image);
-  ASSERT_GT(features.descriptors.rows, 1000);
-  ASSERT_EQ(features.descriptors.type(), CV_32F);
-  for (int r = 0; r < features.descriptors.rows; ++r) {
-    const float* row = features.descriptors.ptr<float>(r);
-    double norm = 0;
-    for (int k = 0; k < features.descriptors.cols; ++k) {
-      ASSERT_EQ(row[k], std::round(row[k]));
-      ASSERT_GE(row[k], 0);
-      ASSERT_LE(row[k], 255);
-      norm += static_cast<double>(row[k]) * row[k];
-    }
-    ASSERT_LT(norm, 1 << 24);  // bounds every dot product (Cauchy-Schwarz)
   }
 }
 

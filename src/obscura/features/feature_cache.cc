@@ -7,8 +7,22 @@ namespace obscura {
 namespace {
 
 constexpr std::string_view kKind = "FEATURES";
-constexpr uint32_t kVersion = 1;
-constexpr uint8_t kNoDescriptors = 0, kFloatDescriptors = 1, kBinaryDescriptors = 2;
+// Version 2 states the descriptor kind and stores SIFT as bytes (version 1 held SIFT as
+// float32 and guessed binary from the element size); version 1 blobs are refused.
+constexpr uint32_t kVersion = 2;
+constexpr std::string_view kRemedy =
+    "features from before byte descriptors: rebuild the map with `obscura map build`, or recompute the cache";
+
+// How the descriptor rows are stored.
+enum Storage : uint8_t {
+  kNoDescriptors = 0,
+  kFloat32 = 1,      // DescriptorKind::kFloat
+  kFloat16 = 2,      // DescriptorKind::kFloat, rounded to half precision
+  kUint8 = 3,        // DescriptorKind::kUint8
+  kBinaryBytes = 4,  // DescriptorKind::kBinary
+};
+
+size_t element_size(uint8_t storage) { return storage == kFloat32 ? 4 : storage == kFloat16 ? 2 : 1; }
 
 Features read_payload(ByteReader& reader, std::string& signature) {
   Features features;
@@ -30,19 +44,26 @@ Features read_payload(ByteReader& reader, std::string& signature) {
     kp.orientation = reader.f32();
     kp.score = reader.f32();
   }
-  const uint8_t type = reader.u8();
+  const uint8_t storage = reader.u8();
   const uint32_t cols = reader.u32();
-  if (type == kFloatDescriptors || type == kBinaryDescriptors) {
-    const size_t element = type == kFloatDescriptors ? 4 : 1;
+  if (storage > kBinaryBytes) reader.fail_here(fmt::format("unknown descriptor storage {}", storage));
+  if (storage != kNoDescriptors) {
+    const size_t element = element_size(storage);
     if (cols == 0 || static_cast<uint64_t>(count) * cols * element != reader.remaining()) {
-      reader.fail_here(fmt::format("{} descriptors of {} values do not match the {} bytes left",
-                                   count, cols, reader.remaining()));
+      reader.fail_here(fmt::format("{} descriptors of {} values do not match the {} bytes left", count, cols,
+                                   reader.remaining()));
     }
-    features.descriptors.create(static_cast<int>(count), static_cast<int>(cols),
-                                type == kFloatDescriptors ? CV_32F : CV_8U);
-    if (count > 0) reader.raw(features.descriptors.data, static_cast<size_t>(count) * cols * element);
-  } else if (type != kNoDescriptors) {
-    reader.fail_here(fmt::format("unknown descriptor type {}", type));
+    features.descriptor_kind = storage == kUint8 ? DescriptorKind::kUint8
+                               : storage == kBinaryBytes ? DescriptorKind::kBinary : DescriptorKind::kFloat;
+    const int rows = static_cast<int>(count);
+    if (storage == kFloat16) {
+      cv::Mat half(rows, static_cast<int>(cols), CV_16F);
+      if (count > 0) reader.raw(half.data, half.total() * element);
+      half.convertTo(features.descriptors, CV_32F);
+    } else {
+      features.descriptors.create(rows, static_cast<int>(cols), descriptor_cv_type(features.descriptor_kind));
+      if (count > 0) reader.raw(features.descriptors.data, static_cast<size_t>(count) * cols * element);
+    }
   }
   reader.expect_end();
   return features;
@@ -50,7 +71,7 @@ Features read_payload(ByteReader& reader, std::string& signature) {
 
 }  // namespace
 
-std::string serialize_features(const Features& features, std::string_view signature) {
+std::string serialize_features(const Features& features, std::string_view signature, FloatStorage float_storage) {
   features.check("features to serialize");
   ByteWriter writer;
   writer.string(signature);
@@ -69,10 +90,23 @@ std::string serialize_features(const Features& features, std::string_view signat
     writer.u8(kNoDescriptors);
     writer.u32(0);
   } else {
-    writer.u8(features.binary() ? kBinaryDescriptors : kFloatDescriptors);
-    writer.u32(static_cast<uint32_t>(features.descriptors.cols));
-    const cv::Mat d = features.descriptors.isContinuous() ? features.descriptors
-                                                          : features.descriptors.clone();
+    cv::Mat d = features.descriptors.isContinuous() ? features.descriptors : features.descriptors.clone();
+    uint8_t storage = kUint8;
+    switch (features.descriptor_kind) {
+      case DescriptorKind::kFloat:
+        storage = float_storage == FloatStorage::kFloat16 ? kFloat16 : kFloat32;
+        if (storage == kFloat16) {
+          if (!cv::checkRange(d, true, nullptr, -65504, 65504)) {
+            fail("features to serialize: a float descriptor value exceeds half precision's range (store as float32)");
+          }
+          d.convertTo(d, CV_16F);
+        }
+        break;
+      case DescriptorKind::kUint8: storage = kUint8; break;
+      case DescriptorKind::kBinary: storage = kBinaryBytes; break;
+    }
+    writer.u8(storage);
+    writer.u32(static_cast<uint32_t>(d.cols));
     if (d.rows > 0) writer.raw(d.data, d.total() * d.elemSize());
   }
   return seal_blob(kKind, kVersion, writer.bytes());
@@ -80,7 +114,7 @@ std::string serialize_features(const Features& features, std::string_view signat
 
 Features deserialize_features(std::string_view blob, std::string_view context,
                               std::string_view expected_signature) {
-  ByteReader reader(open_blob(blob, kKind, kVersion, context), context);
+  ByteReader reader(open_blob(blob, kKind, kVersion, context, kRemedy), context);
   std::string signature;
   Features features = read_payload(reader, signature);
   if (!expected_signature.empty() && signature != expected_signature) {
@@ -92,7 +126,7 @@ Features deserialize_features(std::string_view blob, std::string_view context,
 }
 
 std::string features_signature(std::string_view blob, std::string_view context) {
-  ByteReader reader(open_blob(blob, kKind, kVersion, context), context);
+  ByteReader reader(open_blob(blob, kKind, kVersion, context, kRemedy), context);
   std::string signature;
   read_payload(reader, signature);
   return signature;

@@ -7,11 +7,38 @@
 
 namespace obscura {
 
+const char* descriptor_kind_name(DescriptorKind kind) {
+  switch (kind) {
+    case DescriptorKind::kFloat: return "float";
+    case DescriptorKind::kUint8: return "uint8";
+    case DescriptorKind::kBinary: return "binary";
+  }
+  return "?";
+}
+
+int descriptor_cv_type(DescriptorKind kind) { return kind == DescriptorKind::kFloat ? CV_32F : CV_8U; }
+
+cv::Mat to_whole_bytes(const cv::Mat& descriptors, const std::string& context) {
+  CV_Assert(descriptors.type() == CV_32F);
+  cv::Mat bytes(descriptors.rows, descriptors.cols, CV_8U);
+  for (int r = 0; r < descriptors.rows; ++r) {
+    const float* in = descriptors.ptr<float>(r);
+    uint8_t* out = bytes.ptr<uint8_t>(r);
+    for (int c = 0; c < descriptors.cols; ++c) {
+      if (!(in[c] >= 0 && in[c] <= 255 && in[c] == std::floor(in[c]))) {
+        fail("{}: descriptor {} holds {} at {}, expected a whole number in 0..255", context, r, in[c], c);
+      }
+      out[c] = static_cast<uint8_t>(in[c]);
+    }
+  }
+  return bytes;
+}
+
 void Features::check(const std::string& context) const {
   if (!descriptors.empty()) {
-    if (descriptors.type() != CV_32F && descriptors.type() != CV_8U) {
-      fail("{}: descriptors must be CV_32F or CV_8U, got OpenCV type {}", context,
-           descriptors.type());
+    if (descriptors.type() != descriptor_cv_type(descriptor_kind)) {
+      fail("{}: {} descriptors must be {}, got OpenCV type {}", context, descriptor_kind_name(descriptor_kind),
+           descriptor_kind == DescriptorKind::kFloat ? "CV_32F" : "CV_8U", descriptors.type());
     }
     if (static_cast<size_t>(descriptors.rows) != keypoints.size()) {
       fail("{}: {} keypoints but {} descriptor rows", context, keypoints.size(),

@@ -21,20 +21,35 @@ struct Keypoint {
   Eigen::Vector2d position() const { return {x, y}; }
 };
 
+// What descriptor rows hold, so how they are stored and compared. Two kinds share CV_8U,
+// so the kind is stated, never guessed from the OpenCV type.
+enum class DescriptorKind {
+  kFloat,  // CV_32F values, Euclidean distance (XFeat, RootSIFT, imported hloc descriptors)
+  kUint8,  // CV_8U whole numbers 0..255, Euclidean distance (OpenCV's SIFT, kept losslessly)
+  kBinary, // CV_8U bit strings, Hamming distance (ORB, AKAZE)
+};
+const char* descriptor_kind_name(DescriptorKind kind);  // "float", "uint8", "binary"
+int descriptor_cv_type(DescriptorKind kind);            // CV_32F or CV_8U
+
 // The local features of one image.
 struct Features {
   std::vector<Keypoint> keypoints;
-  cv::Mat descriptors;     // N×D, CV_32F (float) or CV_8U (binary, D bytes per row)
+  cv::Mat descriptors;     // N×D of descriptor_cv_type(descriptor_kind)
+  DescriptorKind descriptor_kind = DescriptorKind::kFloat;
   std::string extractor;   // which extractor made them ("sift", "xfeat", "hloc", ...)
   cv::Size image_size;     // size of the image the keypoints refer to (0×0: unknown)
 
   size_t size() const { return keypoints.size(); }
-  bool binary() const { return descriptors.type() == CV_8U; }
+  bool binary() const { return descriptor_kind == DescriptorKind::kBinary; }
 
   // Throws naming `context` when the keypoints and descriptors disagree (row count,
-  // descriptor type) or a keypoint is not finite.
+  // OpenCV type against descriptor_kind) or a keypoint is not finite.
   void check(const std::string& context) const;
 };
+
+// `descriptors` (CV_32F) as CV_8U, for descriptors that hold whole numbers 0..255 (OpenCV's
+// SIFT). Throws naming `context` when a value is not one, so the conversion is lossless.
+cv::Mat to_whole_bytes(const cv::Mat& descriptors, const std::string& context);
 
 // A correspondence between keypoint `query` of one image and `reference` of another.
 struct Match {

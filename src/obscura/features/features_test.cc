@@ -239,8 +239,9 @@ SyntheticSet synthetic_set(int n, int distractors, bool binary, uint64_t seed) {
   Random rng(seed);
   SyntheticSet s;
   const int dim = binary ? 32 : 128;
-  s.database.descriptors.create(n, dim, binary ? CV_32F + 0 * CV_8U : CV_32F);
-  if (binary) s.database.descriptors.create(n, dim, CV_8U);
+  const DescriptorKind kind = binary ? DescriptorKind::kBinary : DescriptorKind::kFloat;
+  s.database.descriptor_kind = s.query.descriptor_kind = kind;
+  s.database.descriptors.create(n, dim, descriptor_cv_type(kind));
   for (int i = 0; i < n; ++i) {
     for (int d = 0; d < dim; ++d) {
       if (binary) s.database.descriptors.at<uint8_t>(i, d) = static_cast<uint8_t>(rng.uniform_index(256));
@@ -348,9 +349,15 @@ TEST(Matcher, RejectsIncompatibleFeatures) {
   xfeat.extractor = "xfeat";
   orb.extractor = "sift";
   orb.descriptors = cv::Mat(1, 32, CV_8U, cv::Scalar(1));
+  orb.descriptor_kind = DescriptorKind::kBinary;
   orb.keypoints.resize(1);
   expect_error([&] { match_features(sift, xfeat, MatcherOptions()); }, "sift features against xfeat");
-  expect_error([&] { match_features(sift, orb, MatcherOptions()); }, "share one type");
+  expect_error([&] { match_features(sift, orb, MatcherOptions()); }, "float descriptors against binary");
+  Features bytes = sift;
+  bytes.descriptor_kind = DescriptorKind::kUint8;
+  expect_error([&] { bytes.check("SIFT"); }, "uint8 descriptors must be CV_8U");
+  bytes.descriptors = cv::Mat(1, 128, CV_8U, cv::Scalar(1));
+  expect_error([&] { match_features(sift, bytes, MatcherOptions()); }, "float descriptors against uint8");
   Features broken = sift;
   broken.keypoints.resize(2);
   expect_error([&] { match_features(broken, sift, MatcherOptions()); }, "2 keypoints but 1 descriptor rows");
@@ -373,10 +380,21 @@ TEST(FeatureCache, RoundTripsExactlyAndRejectsDamage) {
   EXPECT_EQ(cv::norm(back.descriptors, f.descriptors, cv::NORM_INF), 0);
   EXPECT_EQ(features_signature(blob, "cache"), "sift:v1");
 
+  EXPECT_EQ(back.descriptor_kind, DescriptorKind::kFloat);
+
   const Features binary = synthetic_set(5, 0, true, 4).query;
   const Features binary_back = deserialize_features(serialize_features(binary, "orb"), "cache");
   EXPECT_EQ(binary_back.descriptors.type(), CV_8U);
+  EXPECT_EQ(binary_back.descriptor_kind, DescriptorKind::kBinary);
   EXPECT_EQ(cv::norm(binary_back.descriptors, binary.descriptors, cv::NORM_INF), 0);
+  Features bytes = binary;
+  bytes.descriptor_kind = DescriptorKind::kUint8;
+  const std::string byte_blob = serialize_features(bytes, "sift");
+  const Features bytes_back = deserialize_features(byte_blob, "cache");
+  EXPECT_EQ(bytes_back.descriptor_kind, DescriptorKind::kUint8);
+  EXPECT_EQ(cv::norm(bytes_back.descriptors, bytes.descriptors, cv::NORM_INF), 0);
+  // One byte per value plus the keypoints: a quarter of the float32 descriptor bytes.
+  EXPECT_LT(byte_blob.size(), serialize_features(f, "sift").size());
   Features empty;
   empty.descriptors.create(0, 64, CV_32F);
   EXPECT_EQ(deserialize_features(serialize_features(empty, "x"), "cache").descriptors.cols, 64);
@@ -390,6 +408,29 @@ TEST(FeatureCache, RoundTripsExactlyAndRejectsDamage) {
   std::string other_version = blob;
   other_version[12] = 9;
   expect_error([&] { deserialize_features(other_version, "c"); }, "format version 9");
+  other_version[12] = 1;  // float32 SIFT from before byte descriptors
+  expect_error([&] { deserialize_features(other_version, "c"); }, "rebuild the map with `obscura map build`");
+}
+
+TEST(FeatureCache, HalfPrecisionRoundsFloatDescriptorsOnly) {
+  const Features f = synthetic_set(50, 0, false, 6).query;
+  const std::string full = serialize_features(f, "xfeat");
+  const std::string half = serialize_features(f, "xfeat", FloatStorage::kFloat16);
+  EXPECT_EQ(full.size() - half.size(), f.descriptors.total() * 2);
+  const Features back = deserialize_features(half, "cache");
+  ASSERT_EQ(back.descriptors.type(), CV_32F);
+  double worst = 0;
+  for (int r = 0; r < f.descriptors.rows; ++r) {
+    for (int c = 0; c < f.descriptors.cols; ++c) {
+      const float value = f.descriptors.at<float>(r, c);
+      worst = std::max(worst, double{std::abs(back.descriptors.at<float>(r, c) - value) / std::max(std::abs(value), 1e-3f)});
+    }
+  }
+  EXPECT_GT(worst, 0);          // rounded...
+  EXPECT_LE(worst, 1.0 / 1024);  // ...to half precision's 11 significant bits
+  Features huge = f;
+  huge.descriptors.at<float>(0, 0) = 1e6f;
+  expect_error([&] { serialize_features(huge, "x", FloatStorage::kFloat16); }, "half precision's range");
 }
 
 TEST(EpipolarError, IsZeroForTrueCorrespondencesAndGrowsWithOffsets) {

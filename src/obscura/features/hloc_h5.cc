@@ -257,6 +257,7 @@ Features read_hloc_features(const fs::path& file, const std::string& image_name,
     }
     if (n > 0) features.descriptors = stored.t();
     else features.descriptors.create(0, dim, stored.type());
+    features.descriptor_kind = binary ? DescriptorKind::kBinary : DescriptorKind::kFloat;
   }
 
   if (H5Lexists(group.get(), "image_size", H5P_DEFAULT) > 0) {
@@ -284,7 +285,10 @@ void write_hloc_features(const fs::path& file, const std::map<std::string, Featu
       write_dataset(h5, name + "/keypoints", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {n, 2}, xy.data(), where);
       write_dataset(h5, name + "/scores", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {n}, scores.data(), where);
       if (f.descriptors.cols > 0) {
-        const cv::Mat columns = n > 0 ? cv::Mat(f.descriptors.t()) : cv::Mat();  // D×N
+        // hloc keeps SIFT as float32, so byte (SIFT) descriptors are written as floats.
+        cv::Mat values = f.descriptors;
+        if (f.descriptor_kind == DescriptorKind::kUint8) f.descriptors.convertTo(values, CV_32F);
+        const cv::Mat columns = n > 0 ? cv::Mat(values.t()) : cv::Mat();  // D×N
         const hsize_t dim = static_cast<hsize_t>(f.descriptors.cols);
         if (f.binary()) {
           write_dataset(h5, name + "/descriptors", H5T_STD_U8LE, H5T_NATIVE_UCHAR, {dim, n},

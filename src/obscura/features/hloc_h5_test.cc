@@ -26,7 +26,8 @@ Features random_features(int n, int dim, bool binary, uint64_t seed) {
     kp.score = static_cast<float>(rng.uniform());
     f.keypoints.push_back(kp);
   }
-  f.descriptors.create(n, dim, binary ? CV_8U : CV_32F);
+  f.descriptor_kind = binary ? DescriptorKind::kBinary : DescriptorKind::kFloat;
+  f.descriptors.create(n, dim, descriptor_cv_type(f.descriptor_kind));
   for (int i = 0; i < n; ++i) {
     for (int d = 0; d < dim; ++d) {
       if (binary) f.descriptors.at<uint8_t>(i, d) = static_cast<uint8_t>(rng.uniform_index(256));

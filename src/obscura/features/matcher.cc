@@ -8,17 +8,22 @@
 namespace obscura {
 namespace {
 
-float cosine_similarity(const cv::Mat& a, int i, const cv::Mat& b, int j) {
-  const float* x = a.ptr<float>(i);
-  const float* y = b.ptr<float>(j);
+template <typename T>
+float cosine_of_rows(const T* x, const T* y, int dim) {
   double dot = 0, nx = 0, ny = 0;
-  for (int d = 0; d < a.cols; ++d) {
-    dot += x[d] * y[d];
+  for (int d = 0; d < dim; ++d) {
+    dot += x[d] * y[d];  // float or int products, as the float path has always summed them
     nx += x[d] * x[d];
     ny += y[d] * y[d];
   }
   const double denominator = std::sqrt(nx * ny);
   return denominator > 0 ? static_cast<float>(dot / denominator) : 0.0f;
+}
+
+// Euclidean descriptors only (float or uint8).
+float cosine_similarity(const cv::Mat& a, int i, const cv::Mat& b, int j) {
+  if (a.type() == CV_8U) return cosine_of_rows(a.ptr<uint8_t>(i), b.ptr<uint8_t>(j), a.cols);
+  return cosine_of_rows(a.ptr<float>(i), b.ptr<float>(j), a.cols);
 }
 
 }  // namespace
@@ -69,6 +74,10 @@ std::vector<Match> match_features(const Features& query, const Features& referen
       query.extractor != reference.extractor) {
     fail("cannot match {} features against {} features", query.extractor, reference.extractor);
   }
+  if (query.descriptor_kind != reference.descriptor_kind) {
+    fail("cannot match {} descriptors against {} descriptors", descriptor_kind_name(query.descriptor_kind),
+         descriptor_kind_name(reference.descriptor_kind));
+  }
   std::vector<Match> matches;
   if (query.descriptors.empty() || reference.descriptors.empty()) return matches;
 
@@ -79,7 +88,7 @@ std::vector<Match> match_features(const Features& query, const Features& referen
                                        options.flann_min_size);
   search.method = use_flann ? NeighborSearch::kFlann : NeighborSearch::kBruteForce;
   const NeighborSearchResult neighbors =
-      search_neighbors(query.descriptors, reference.descriptors, options.mutual, search);
+      search_neighbors(query.descriptors, reference.descriptors, query.descriptor_kind, options.mutual, search);
 
   const bool binary = query.binary();
   const bool ratio_test = options.ratio < 1;

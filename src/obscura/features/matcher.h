@@ -12,12 +12,12 @@ namespace obscura {
 // How to search (brute force, FLANN, or brute force up to a size) and which nearest
 // neighbours to keep. Every kept match carries a confidence:
 //   with the ratio test:         1 − d1/d2 (Lowe's distinctiveness, in [0, 1]);
-//   float, without ratio test:   the cosine similarity of the two descriptors;
+//   float / uint8, no ratio test: the cosine similarity of the two descriptors;
 //   binary, without ratio test:  1 − Hamming distance / bits.
 struct MatcherOptions {
   double ratio = 0.8;       // keep when d1 < ratio · d2 (Lowe); >= 1 turns the test off
   bool mutual = true;       // keep only mutual nearest neighbours
-  double min_cosine = -1;   // float descriptors: keep when cosine similarity >= this; -1: off
+  double min_cosine = -1;   // float / uint8 descriptors: keep when cosine similarity >= this; -1: off
   int max_hamming = 0;      // binary descriptors: keep when Hamming distance <= this; 0: off
   int top_n = 0;            // keep the N most confident (paper: 1024); 0: all
 

@@ -10,6 +10,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/flann.hpp>
 
+#include "obscura/features/byte_dot_products.h"
 #include "obscura/features/dot_products.h"
 #include "obscura/util/error.h"
 
@@ -154,23 +155,38 @@ TwoNearest to_two_nearest(float best_distance, int best, float second_distance, 
   return entry;
 }
 
-NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& database, bool backward) {
+// Squared row norms as floats: exact for whole-number descriptors, so byte rows give the
+// values their float copies would.
+Eigen::VectorXf squared_norms(const cv::Mat& rows) {
   using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::VectorXf query_norms =
-      Eigen::Map<const RowMatrix>(queries.ptr<float>(), queries.rows, queries.cols).rowwise().squaredNorm();
-  const Eigen::VectorXf database_norms =
-      Eigen::Map<const RowMatrix>(database.ptr<float>(), database.rows, database.cols).rowwise().squaredNorm();
+  if (rows.type() == CV_32F) return Eigen::Map<const RowMatrix>(rows.ptr<float>(), rows.rows, rows.cols).rowwise().squaredNorm();
+  Eigen::VectorXf norms(rows.rows);
+  for (int r = 0; r < rows.rows; ++r) {
+    const uint8_t* row = rows.ptr<uint8_t>(r);
+    int32_t sum = 0;
+    for (int k = 0; k < rows.cols; ++k) sum += static_cast<int32_t>(row[k]) * row[k];
+    norms[r] = static_cast<float>(sum);
+  }
+  return norms;
+}
+
+// Euclidean brute force over blocks of dot products; `dot_block(row0, rows, out)` writes
+// the dot products of query rows row0.. with every database row, one output row each.
+template <typename DotBlock>
+NeighborSearchResult brute_force_euclidean(const cv::Mat& queries, const cv::Mat& database, bool backward,
+                                           const DotBlock& dot_block) {
+  const Eigen::VectorXf query_norms = squared_norms(queries);
+  const Eigen::VectorXf database_norms = squared_norms(database);
   const int columns = database.rows;
   std::vector<float> best_distance(columns, std::numeric_limits<float>::infinity()), second_distance = best_distance;
   std::vector<int> best(columns, -1), second(columns, -1);
 
   NeighborSearchResult result;
   result.forward.resize(queries.rows);
-  const PackedDescriptors packed(database.ptr<float>(), database.rows, database.cols);
   std::vector<float> block(static_cast<size_t>(std::min(kBlock, queries.rows)) * columns);
   for (int row0 = 0; row0 < queries.rows; row0 += kBlock) {
     const int rows = std::min(kBlock, queries.rows - row0);
-    dot_products(queries.ptr<float>(row0), rows, packed, block.data(), static_cast<size_t>(columns));
+    dot_block(row0, rows, block.data());
     for (int r = 0; r < rows; ++r) {
       float* values = block.data() + static_cast<size_t>(r) * columns;
       distances_and_columns(values, columns, query_norms[row0 + r], database_norms.data(), row0 + r, backward,
@@ -187,6 +203,25 @@ NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& da
     }
   }
   return result;
+}
+
+NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& database, bool backward) {
+  const PackedDescriptors packed(database.ptr<float>(), database.rows, database.cols);
+  const size_t stride = static_cast<size_t>(database.rows);
+  return brute_force_euclidean(queries, database, backward, [&](int row0, int rows, float* out) {
+    dot_products(queries.ptr<float>(row0), rows, packed, out, stride);
+  });
+}
+
+// Byte descriptors (SIFT) take the integer kernels: the same dot products, hence the same
+// distances and neighbours, as their float copies would give.
+NeighborSearchResult brute_force_bytes(const cv::Mat& queries, const cv::Mat& database, bool backward,
+                                       ByteKernel kernel) {
+  const PackedByteDescriptors packed(database.ptr<uint8_t>(), database.rows, database.cols, kernel);
+  const size_t stride = static_cast<size_t>(database.rows);
+  return brute_force_euclidean(queries, database, backward, [&](int row0, int rows, float* out) {
+    byte_dot_products(queries.ptr<uint8_t>(row0), rows, packed, out, stride);
+  });
 }
 
 // Binary descriptors as rows of 64-bit words (zero-padded), so that a Hamming distance
@@ -255,11 +290,11 @@ NeighborSearchResult brute_force_binary(const cv::Mat& queries, const cv::Mat& d
 
 // FLANN's randomised structures draw from OpenCV's per-thread generator: seeding it
 // for the construction (and restoring it afterwards) makes the index reproducible.
-std::unique_ptr<cv::flann::Index> build_flann(const cv::Mat& data, const NeighborSearchOptions& options) {
+std::unique_ptr<cv::flann::Index> build_flann(const cv::Mat& data, bool hamming, const NeighborSearchOptions& options) {
   const cv::RNG saved = cv::theRNG();
   cv::theRNG() = cv::RNG(options.seed ^ 0x9e3779b97f4a7c15ULL);
   std::unique_ptr<cv::flann::Index> index;
-  if (data.type() == CV_32F) {
+  if (!hamming) {
     index = std::make_unique<cv::flann::Index>(data, cv::flann::KDTreeIndexParams(options.flann_trees),
                                                cvflann::FLANN_DIST_L2);
   } else {
@@ -270,7 +305,7 @@ std::unique_ptr<cv::flann::Index> build_flann(const cv::Mat& data, const Neighbo
   return index;
 }
 
-std::vector<TwoNearest> flann_search(const cv::flann::Index& index, const cv::Mat& queries,
+std::vector<TwoNearest> flann_search(const cv::flann::Index& index, const cv::Mat& queries, bool hamming,
                                      int database_size, int k, const NeighborSearchOptions& options) {
   std::vector<TwoNearest> result(queries.rows);
   if (queries.rows == 0 || database_size == 0) return result;
@@ -280,12 +315,11 @@ std::vector<TwoNearest> flann_search(const cv::flann::Index& index, const cv::Ma
   // unchanged; every caller owns its index.
   const_cast<cv::flann::Index&>(index).knnSearch(queries, indices, distances, k,
                                                  cv::flann::SearchParams(options.flann_checks));
-  const bool binary = queries.type() == CV_8U;
   for (int r = 0; r < queries.rows; ++r) {
     for (int j = 0; j < k; ++j) {
       const int i = indices.at<int>(r, j);
       if (i < 0 || i >= database_size) continue;
-      const float d = binary ? static_cast<float>(distances.at<int>(r, j))
+      const float d = hamming ? static_cast<float>(distances.at<int>(r, j))
                              : std::sqrt(std::max(0.0f, distances.at<float>(r, j)));
       offer(result[r], i, d);
     }
@@ -300,18 +334,19 @@ void NeighborSearchOptions::check() const {
   if (flann_trees < 1 || flann_trees > 64) fail("flann_trees must be in 1..64, got {}", flann_trees);
 }
 
-NeighborSearchResult search_neighbors(const cv::Mat& queries, const cv::Mat& database,
+NeighborSearchResult search_neighbors(const cv::Mat& queries, const cv::Mat& database, DescriptorKind kind,
                                       bool backward, const NeighborSearchOptions& options) {
   options.check();
-  if (queries.type() != database.type() || (queries.type() != CV_32F && queries.type() != CV_8U)) {
-    fail("descriptors to match must share one type, CV_32F or CV_8U (got OpenCV types {} and {})",
-         queries.type(), database.type());
+  const int type = descriptor_cv_type(kind);
+  if (queries.type() != type || database.type() != type) {
+    fail("{} descriptors to match must both be {} (got OpenCV types {} and {})", descriptor_kind_name(kind),
+         type == CV_32F ? "CV_32F" : "CV_8U", queries.type(), database.type());
   }
   if (queries.cols != database.cols && !queries.empty() && !database.empty()) {
     fail("descriptors to match have different lengths: {} and {}", queries.cols, database.cols);
   }
-  const cv::Mat q = queries.isContinuous() ? queries : queries.clone();
-  const cv::Mat db = database.isContinuous() ? database : database.clone();
+  cv::Mat q = queries.isContinuous() ? queries : queries.clone();
+  cv::Mat db = database.isContinuous() ? database : database.clone();
 
   if (q.empty() || db.empty()) {
     NeighborSearchResult result;
@@ -320,17 +355,25 @@ NeighborSearchResult search_neighbors(const cv::Mat& queries, const cv::Mat& dat
     return result;
   }
   if (options.method == NeighborSearch::kBruteForce) {
-    return q.type() == CV_32F ? brute_force_float(q, db, backward)
-                              : brute_force_binary(q, db, backward);
+    switch (kind) {
+      case DescriptorKind::kFloat: return brute_force_float(q, db, backward);
+      case DescriptorKind::kUint8: return brute_force_bytes(q, db, backward, options.byte_kernel);
+      case DescriptorKind::kBinary: return brute_force_binary(q, db, backward);
+    }
+  }
+  const bool hamming = kind == DescriptorKind::kBinary;
+  if (kind == DescriptorKind::kUint8) {  // FLANN's kd-trees take floats
+    q.convertTo(q, CV_32F);
+    db.convertTo(db, CV_32F);
   }
   NeighborSearchResult result;
   {
-    const auto index = build_flann(db, options);
-    result.forward = flann_search(*index, q, db.rows, 2, options);
+    const auto index = build_flann(db, hamming, options);
+    result.forward = flann_search(*index, q, hamming, db.rows, 2, options);
   }
   if (backward) {
-    const auto index = build_flann(q, options);
-    result.backward = flann_search(*index, db, q.rows, 1, options);
+    const auto index = build_flann(q, hamming, options);
+    result.backward = flann_search(*index, db, hamming, q.rows, 1, options);
   }
   return result;
 }

@@ -169,7 +169,21 @@ Features OpenCVExtractor::extract(const cv::Mat& image) const {
                            ? CV_32F : CV_8U);
   }
   features.descriptors = descriptors;
-  if (feature_ == OpenCVFeature::kRootSift) root_normalize(features.descriptors);
+  switch (feature_) {
+    case OpenCVFeature::kSift:
+      // OpenCV rounds SIFT to bytes even in float output: a quarter of the memory, and
+      // integer dot products, with the same distances.
+      features.descriptors = to_whole_bytes(descriptors, "SIFT descriptors");
+      features.descriptor_kind = DescriptorKind::kUint8;
+      break;
+    case OpenCVFeature::kRootSift:
+      root_normalize(features.descriptors);
+      break;
+    case OpenCVFeature::kAkaze:
+    case OpenCVFeature::kOrb:
+      features.descriptor_kind = DescriptorKind::kBinary;
+      break;
+  }
 
   keep_features(features, select_keypoints(features.keypoints, common.max_keypoints,
                                            common.even_distribution, common.distribution_cells,

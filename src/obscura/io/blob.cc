@@ -48,7 +48,7 @@ std::string seal_blob(std::string_view kind, uint32_t version, std::string_view 
 }
 
 std::string_view open_blob(std::string_view blob, std::string_view kind, uint32_t version,
-                           std::string_view context) {
+                           std::string_view context, std::string_view remedy) {
   if (blob.size() < kHeaderSize || blob.substr(0, 4) != kMagic) {
     fail("{}: not an Obscura data blob (missing the OBSC header; {} bytes)", context, blob.size());
   }
@@ -60,8 +60,8 @@ std::string_view open_blob(std::string_view blob, std::string_view kind, uint32_
   const uint32_t found_version = header.u32();
   const uint64_t size = header.u64();
   if (found_version != version) {
-    fail("{}: {} format version {}, this build reads version {} (recompute the cache)", context,
-         kind, found_version, version);
+    fail("{}: {} format version {}, this build reads version {} ({})", context, kind, found_version, version,
+         remedy);
   }
   if (size != blob.size() - kHeaderSize) {
     fail("{}: header announces {} payload bytes but {} follow (truncated or padded)", context,

@@ -14,9 +14,9 @@ namespace obscura {
 // foreign blob gives an error naming `context` instead of garbage.
 std::string seal_blob(std::string_view kind, uint32_t version, std::string_view payload);
 // The payload of `blob`; throws naming `context` when it is not a `kind` blob of
-// `version` or fails its checksum.
+// `version` (the message ending in `remedy`) or fails its checksum.
 std::string_view open_blob(std::string_view blob, std::string_view kind, uint32_t version,
-                           std::string_view context);
+                           std::string_view context, std::string_view remedy = "recompute the cache");
 
 // Appends little-endian values to a byte string.
 class ByteWriter {

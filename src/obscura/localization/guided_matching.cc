@@ -25,17 +25,24 @@ std::vector<std::optional<Eigen::Vector3d>> bearings(const Features& features, c
   return result;
 }
 
-// Descriptor distance: Euclidean for float rows, Hamming for binary ones.
-double descriptor_distance(const cv::Mat& a, int i, const cv::Mat& b, int j) {
-  if (a.type() == CV_8U) return cv::hal::normHamming(a.ptr<uchar>(i), b.ptr<uchar>(j), a.cols);
-  const float* x = a.ptr<float>(i);
-  const float* y = b.ptr<float>(j);
+template <typename T>
+double euclidean_distance(const T* x, const T* y, int dim) {
   double sum = 0;
-  for (int k = 0; k < a.cols; ++k) {
-    const double d = x[k] - y[k];
+  for (int k = 0; k < dim; ++k) {
+    const double d = x[k] - y[k];  // float or int differences, as the float path always took them
     sum += d * d;
   }
   return std::sqrt(sum);
+}
+
+// Descriptor distance: Euclidean for float and byte rows, Hamming for binary ones.
+double descriptor_distance(DescriptorKind kind, const cv::Mat& a, int i, const cv::Mat& b, int j) {
+  switch (kind) {
+    case DescriptorKind::kBinary: return cv::hal::normHamming(a.ptr<uchar>(i), b.ptr<uchar>(j), a.cols);
+    case DescriptorKind::kUint8: return euclidean_distance(a.ptr<uint8_t>(i), b.ptr<uint8_t>(j), a.cols);
+    case DescriptorKind::kFloat: break;
+  }
+  return euclidean_distance(a.ptr<float>(i), b.ptr<float>(j), a.cols);
 }
 
 // Both depths of the closest approach of the rays q (from the query centre) and r (from
@@ -64,7 +71,7 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
                                               const GuidedMatchingOptions& options) {
   options.check();
   if (query.size() == 0 || reference.size() == 0) return {};
-  if (query.descriptors.type() != reference.descriptors.type() ||
+  if (query.descriptor_kind != reference.descriptor_kind || query.descriptors.type() != reference.descriptors.type() ||
       query.descriptors.cols != reference.descriptors.cols) {
     fail("guided matching: query and reference descriptors differ in type or length");
   }
@@ -103,8 +110,8 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
       if (!reference_bearings[j]) continue;
       if (std::abs(line.dot(*reference_bearings[j])) > max_residual) continue;
       if (!in_front_of_both(*query_bearings[i], center_r_in_query, reference_rays[j])) continue;
-      const double d = descriptor_distance(query.descriptors, static_cast<int>(i), reference.descriptors,
-                                           static_cast<int>(j));
+      const double d = descriptor_distance(query.descriptor_kind, query.descriptors, static_cast<int>(i),
+                                           reference.descriptors, static_cast<int>(j));
       if (d < candidate.d1) {
         candidate.d2 = candidate.d1;
         candidate.d1 = d;

@@ -18,8 +18,9 @@ constexpr uint32_t kVersion = 1;
 
 void check_features(const VladVocabulary& vocabulary, const Features& features, const char* context) {
   if (features.descriptors.empty()) return;
-  if (features.descriptors.type() != CV_32F) {
-    fail("{}: VLAD needs float descriptors, {} has binary ones", context, features.extractor);
+  if (features.descriptor_kind != DescriptorKind::kFloat) {
+    fail("{}: VLAD needs float descriptors, {} has {} ones (rootsift gives float)", context, features.extractor,
+         descriptor_kind_name(features.descriptor_kind));
   }
   if (!vocabulary.extractor.empty() && features.extractor != vocabulary.extractor) {
     fail("{}: the vocabulary was trained on {} features, got {} features", context,
