@@ -1,5 +1,8 @@
 #include "obscura/localization/guided_matching.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "obscura/geometry/synthetic.h"
@@ -102,6 +105,26 @@ TEST(GuidedMatching, BadInputIsAnError) {
   EXPECT_THROW(guided(scene, scene.query_from_world), Error);
   scene.query = Features{};
   EXPECT_TRUE(guided(scene, scene.query_from_world).empty());
+}
+
+// Byte (SIFT) descriptors are compared as vectors, not as bits: whole numbers 0..255 give
+// exactly the matches and confidences of their float copies.
+TEST(GuidedMatching, ByteDescriptorsMatchLikeTheirFloatCopies) {
+  TwoViewScene scene = make_scene(4, 120);
+  for (Features* features : {&scene.query, &scene.reference}) {
+    features->descriptors.convertTo(features->descriptors, CV_32F, 255.0);
+    for (float& value : cv::Mat_<float>(features->descriptors)) value = std::clamp(std::round(value), 0.0f, 255.0f);
+  }
+  const std::vector<Match> expected = guided(scene, scene.query_from_world);
+  ASSERT_GE(expected.size(), 100u);
+  TwoViewScene bytes = scene;
+  for (Features* features : {&bytes.query, &bytes.reference}) {
+    features->descriptors.convertTo(features->descriptors, CV_8U);
+    features->descriptor_kind = DescriptorKind::kUint8;
+  }
+  EXPECT_EQ(guided(bytes, bytes.query_from_world), expected);
+  bytes.reference.descriptor_kind = DescriptorKind::kBinary;
+  EXPECT_THROW(guided(bytes, bytes.query_from_world), Error);
 }
 
 }  // namespace

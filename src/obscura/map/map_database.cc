@@ -87,9 +87,6 @@ MapDatabase MapDatabase::open(const fs::path& path, bool writable) {
     fail("{} is not an Obscura map (no meta / reference_images tables)", path.string());
   }
   if (meta_value(*db, "format") != "obscura-map") fail("{} is not an Obscura map", path.string());
-  // Readers page through every reference's blobs: mapped pages spare a read() per 4 KiB
-  // page (the address space is reserved, not memory; 64-bit builds have room).
-  if (!writable) db->execute("PRAGMA mmap_size=1099511627776");
   const std::string version = meta_value(*db, "format_version");
   if (version != std::to_string(kFormatVersion)) {
     fail("{} has map format version {}, this obscura reads version {}", path.string(), version, kFormatVersion);
