@@ -118,6 +118,7 @@ TEST(Vlad, SimilarImagesEncodeCloseAndTheVocabularyRoundTrips) {
   Features orb;
   orb.extractor = "orb";
   orb.descriptors = cv::Mat(3, 32, CV_8U, cv::Scalar(0));
+  orb.descriptor_kind = DescriptorKind::kBinary;
   orb.keypoints.resize(3);
   expect_error([&] { vlad_encode(vocabulary, orb); }, "float descriptors");
   Features xfeat = images[0];
