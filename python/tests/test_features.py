@@ -18,6 +18,18 @@ def test_sift_matches_of_two_fountain_photos_give_the_ground_truth_rotation(foun
     matches, confidences = obscura.match(fa, fb)
     assert matches.shape[1] == 2 and len(matches) == len(confidences) > 300
     assert np.all(np.diff(confidences) <= 0)  # most confident first
+    # SIFT comes as bytes; the same numbers given as uint8 descriptors match identically,
+    # given as float32 copies too, while uint8 arrays default to binary (Hamming).
+    assert fa.descriptors.dtype == np.uint8 and fa.descriptor_kind == "uint8"
+    for kind, dtype in (("uint8", np.uint8), ("float", np.float32)):
+        qa = obscura.Features(fa.keypoints, fa.descriptors.astype(dtype), extractor="sift", descriptor_kind=kind)
+        qb = obscura.Features(fb.keypoints, fb.descriptors.astype(dtype), extractor="sift", descriptor_kind=kind)
+        again, again_confidences = obscura.match(qa, qb)
+        np.testing.assert_array_equal(again, matches)
+        np.testing.assert_array_equal(again_confidences, confidences)
+    assert obscura.Features(fa.keypoints, fa.descriptors, extractor="sift").descriptor_kind == "binary"
+    with pytest.raises(ValueError, match="descriptor_kind"):
+        obscura.Features(fa.keypoints, fa.descriptors, descriptor_kind="bytes")
     cam_a = obscura.Camera.from_colmap(cameras[images["0004.jpg"][2]])
     cam_b = obscura.Camera.from_colmap(cameras[images["0005.jpg"][2]])
     estimate = obscura.estimate_relative_pose(cam_a, fa.keypoints[matches[:, 0]], cam_b, fb.keypoints[matches[:, 1]])

@@ -19,9 +19,8 @@ LoadedMap::LoadedMap(const std::filesystem::path& map_path, const std::filesyste
   extractor = make_extractor(features.extractor, features.params, models_dir);
   matcher = MatcherOptions::for_extractor(extractor->name());
   const std::string signature = extractor->signature();
-  std::vector<MapReference> stored_references = map.read_references(/*with_images=*/false);
-  references.reserve(stored_references.size());  // no copies of decoded features on growth
-  for (MapReference& stored : stored_references) {
+  references.reserve(static_cast<size_t>(map.count_references()));  // no copies of decoded features on growth
+  map.for_each_reference(/*with_images=*/false, [&](MapReference& stored) {
     LoadedReference reference;
     reference.name = stored.name;
     reference.camera = stored.camera;
@@ -29,10 +28,9 @@ LoadedMap::LoadedMap(const std::filesystem::path& map_path, const std::filesyste
     reference.features =
         deserialize_features(stored.features, map_path.string() + ": reference " + stored.name, signature);
     reference.labels = std::move(stored.labels);
-    stored.features = std::string();  // decoded: give its bytes back before the next one
     index_of[reference.name] = static_cast<int>(references.size());
     references.push_back(std::move(reference));
-  }
+  });
   if (references.empty()) fail("{} holds no reference images", map_path.string());
 
   retrieval = RetrievalConfig::from_json(metadata.retrieval);

@@ -178,11 +178,18 @@ std::vector<std::string> MapDatabase::reference_names() {
 }
 
 std::vector<MapReference> MapDatabase::read_references(bool with_images) {
+  std::vector<MapReference> references;
+  for_each_reference(with_images, [&](MapReference& reference) { references.push_back(std::move(reference)); });
+  return references;
+}
+
+void MapDatabase::for_each_reference(bool with_images, const std::function<void(MapReference&)>& visit) {
   SqliteStatement statement =
       db_->prepare("SELECT " + reference_columns(with_images) + " FROM reference_images ORDER BY name");
-  std::vector<MapReference> references;
-  while (statement.step()) references.push_back(reference_from_row(*db_, statement, with_images));
-  return references;
+  while (statement.step()) {
+    MapReference reference = reference_from_row(*db_, statement, with_images);
+    visit(reference);
+  }
 }
 
 std::optional<MapReference> MapDatabase::read_reference(const std::string& name, bool with_image) {

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -71,6 +72,8 @@ class MapDatabase {
   // With `with_images` false the encoded images are left empty (localization needs only
   // features and descriptors; reports and SfM need the images).
   std::vector<MapReference> read_references(bool with_images);
+  // The same, one at a time in name order, so a reader can decode each and let its bytes go.
+  void for_each_reference(bool with_images, const std::function<void(MapReference&)>& visit);
   std::optional<MapReference> read_reference(const std::string& name, bool with_image);
   // Named binary blobs (the retrieval vocabulary, the global descriptors).
   void put_blob(const std::string& key, const std::string& bytes);
