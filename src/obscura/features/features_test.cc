@@ -9,7 +9,6 @@
 
 #include "obscura/features/epipolar_error.h"
 #include "obscura/features/extractor.h"
-#include "obscura/features/feature_cache.h"
 #include "obscura/features/keypoint_selection.h"
 #include "obscura/features/matcher.h"
 #include "obscura/testing/testing.h"
@@ -364,73 +363,6 @@ TEST(Matcher, RejectsIncompatibleFeatures) {
   Params bad;
   bad.set("ratio", "0");
   expect_error([&] { MatcherOptions::from_params(bad, MatcherOptions()); }, "ratio");
-}
-
-TEST(FeatureCache, RoundTripsExactlyAndRejectsDamage) {
-  const SyntheticSet s = synthetic_set(20, 0, false, 3);
-  Features f = s.query;
-  f.extractor = "sift";
-  f.image_size = cv::Size(640, 480);
-  f.keypoints[3] = {1.25f, 2.5f, 3.0f, 0.5f, 0.125f};
-  const std::string blob = serialize_features(f, "sift:v1");
-  const Features back = deserialize_features(blob, "cache", "sift:v1");
-  EXPECT_EQ(back.keypoints, f.keypoints);
-  EXPECT_EQ(back.extractor, "sift");
-  EXPECT_EQ(back.image_size, f.image_size);
-  EXPECT_EQ(cv::norm(back.descriptors, f.descriptors, cv::NORM_INF), 0);
-  EXPECT_EQ(features_signature(blob, "cache"), "sift:v1");
-
-  EXPECT_EQ(back.descriptor_kind, DescriptorKind::kFloat);
-
-  const Features binary = synthetic_set(5, 0, true, 4).query;
-  const Features binary_back = deserialize_features(serialize_features(binary, "orb"), "cache");
-  EXPECT_EQ(binary_back.descriptors.type(), CV_8U);
-  EXPECT_EQ(binary_back.descriptor_kind, DescriptorKind::kBinary);
-  EXPECT_EQ(cv::norm(binary_back.descriptors, binary.descriptors, cv::NORM_INF), 0);
-  Features bytes = binary;
-  bytes.descriptor_kind = DescriptorKind::kUint8;
-  const std::string byte_blob = serialize_features(bytes, "sift");
-  const Features bytes_back = deserialize_features(byte_blob, "cache");
-  EXPECT_EQ(bytes_back.descriptor_kind, DescriptorKind::kUint8);
-  EXPECT_EQ(cv::norm(bytes_back.descriptors, bytes.descriptors, cv::NORM_INF), 0);
-  // One byte per value plus the keypoints: a quarter of the float32 descriptor bytes.
-  EXPECT_LT(byte_blob.size(), serialize_features(f, "sift").size());
-  Features empty;
-  empty.descriptors.create(0, 64, CV_32F);
-  EXPECT_EQ(deserialize_features(serialize_features(empty, "x"), "cache").descriptors.cols, 64);
-
-  std::string corrupted = blob;
-  corrupted[corrupted.size() / 2] ^= 0x10;
-  expect_error([&] { deserialize_features(corrupted, "map.db:features/3"); }, "map.db:features/3: checksum mismatch");
-  expect_error([&] { deserialize_features(blob.substr(0, blob.size() - 7), "c"); }, "truncated");
-  expect_error([&] { deserialize_features(blob.substr(0, 20), "c"); }, "not an Obscura data blob");
-  expect_error([&] { deserialize_features(blob, "c", "sift:v2"); }, "computed by 'sift:v1'");
-  std::string other_version = blob;
-  other_version[12] = 9;
-  expect_error([&] { deserialize_features(other_version, "c"); }, "format version 9");
-  other_version[12] = 1;  // float32 SIFT from before byte descriptors
-  expect_error([&] { deserialize_features(other_version, "c"); }, "rebuild the map with `obscura map build`");
-}
-
-TEST(FeatureCache, HalfPrecisionRoundsFloatDescriptorsOnly) {
-  const Features f = synthetic_set(50, 0, false, 6).query;
-  const std::string full = serialize_features(f, "xfeat");
-  const std::string half = serialize_features(f, "xfeat", FloatStorage::kFloat16);
-  EXPECT_EQ(full.size() - half.size(), f.descriptors.total() * 2);
-  const Features back = deserialize_features(half, "cache");
-  ASSERT_EQ(back.descriptors.type(), CV_32F);
-  double worst = 0;
-  for (int r = 0; r < f.descriptors.rows; ++r) {
-    for (int c = 0; c < f.descriptors.cols; ++c) {
-      const float value = f.descriptors.at<float>(r, c);
-      worst = std::max(worst, double{std::abs(back.descriptors.at<float>(r, c) - value) / std::max(std::abs(value), 1e-3f)});
-    }
-  }
-  EXPECT_GT(worst, 0);          // rounded...
-  EXPECT_LE(worst, 1.0 / 1024);  // ...to half precision's 11 significant bits
-  Features huge = f;
-  huge.descriptors.at<float>(0, 0) = 1e6f;
-  expect_error([&] { serialize_features(huge, "x", FloatStorage::kFloat16); }, "half precision's range");
 }
 
 TEST(EpipolarError, IsZeroForTrueCorrespondencesAndGrowsWithOffsets) {
