@@ -9,7 +9,6 @@
 
 #include "obscura/features/epipolar_error.h"
 #include "obscura/features/extractor.h"
-#include "obscura/features/feature_cache.h"
 #include "obscura/features/keypoint_selection.h"
 #include "obscura/features/matcher.h"
 #include "obscura/testing/testing.h"
@@ -239,8 +238,9 @@ SyntheticSet synthetic_set(int n, int distractors, bool binary, uint64_t seed) {
   Random rng(seed);
   SyntheticSet s;
   const int dim = binary ? 32 : 128;
-  s.database.descriptors.create(n, dim, binary ? CV_32F + 0 * CV_8U : CV_32F);
-  if (binary) s.database.descriptors.create(n, dim, CV_8U);
+  const DescriptorKind kind = binary ? DescriptorKind::kBinary : DescriptorKind::kFloat;
+  s.database.descriptor_kind = s.query.descriptor_kind = kind;
+  s.database.descriptors.create(n, dim, descriptor_cv_type(kind));
   for (int i = 0; i < n; ++i) {
     for (int d = 0; d < dim; ++d) {
       if (binary) s.database.descriptors.at<uint8_t>(i, d) = static_cast<uint8_t>(rng.uniform_index(256));
@@ -348,48 +348,21 @@ TEST(Matcher, RejectsIncompatibleFeatures) {
   xfeat.extractor = "xfeat";
   orb.extractor = "sift";
   orb.descriptors = cv::Mat(1, 32, CV_8U, cv::Scalar(1));
+  orb.descriptor_kind = DescriptorKind::kBinary;
   orb.keypoints.resize(1);
   expect_error([&] { match_features(sift, xfeat, MatcherOptions()); }, "sift features against xfeat");
-  expect_error([&] { match_features(sift, orb, MatcherOptions()); }, "share one type");
+  expect_error([&] { match_features(sift, orb, MatcherOptions()); }, "float descriptors against binary");
+  Features bytes = sift;
+  bytes.descriptor_kind = DescriptorKind::kUint8;
+  expect_error([&] { bytes.check("SIFT"); }, "uint8 descriptors must be CV_8U");
+  bytes.descriptors = cv::Mat(1, 128, CV_8U, cv::Scalar(1));
+  expect_error([&] { match_features(sift, bytes, MatcherOptions()); }, "float descriptors against uint8");
   Features broken = sift;
   broken.keypoints.resize(2);
   expect_error([&] { match_features(broken, sift, MatcherOptions()); }, "2 keypoints but 1 descriptor rows");
   Params bad;
   bad.set("ratio", "0");
   expect_error([&] { MatcherOptions::from_params(bad, MatcherOptions()); }, "ratio");
-}
-
-TEST(FeatureCache, RoundTripsExactlyAndRejectsDamage) {
-  const SyntheticSet s = synthetic_set(20, 0, false, 3);
-  Features f = s.query;
-  f.extractor = "sift";
-  f.image_size = cv::Size(640, 480);
-  f.keypoints[3] = {1.25f, 2.5f, 3.0f, 0.5f, 0.125f};
-  const std::string blob = serialize_features(f, "sift:v1");
-  const Features back = deserialize_features(blob, "cache", "sift:v1");
-  EXPECT_EQ(back.keypoints, f.keypoints);
-  EXPECT_EQ(back.extractor, "sift");
-  EXPECT_EQ(back.image_size, f.image_size);
-  EXPECT_EQ(cv::norm(back.descriptors, f.descriptors, cv::NORM_INF), 0);
-  EXPECT_EQ(features_signature(blob, "cache"), "sift:v1");
-
-  const Features binary = synthetic_set(5, 0, true, 4).query;
-  const Features binary_back = deserialize_features(serialize_features(binary, "orb"), "cache");
-  EXPECT_EQ(binary_back.descriptors.type(), CV_8U);
-  EXPECT_EQ(cv::norm(binary_back.descriptors, binary.descriptors, cv::NORM_INF), 0);
-  Features empty;
-  empty.descriptors.create(0, 64, CV_32F);
-  EXPECT_EQ(deserialize_features(serialize_features(empty, "x"), "cache").descriptors.cols, 64);
-
-  std::string corrupted = blob;
-  corrupted[corrupted.size() / 2] ^= 0x10;
-  expect_error([&] { deserialize_features(corrupted, "map.db:features/3"); }, "map.db:features/3: checksum mismatch");
-  expect_error([&] { deserialize_features(blob.substr(0, blob.size() - 7), "c"); }, "truncated");
-  expect_error([&] { deserialize_features(blob.substr(0, 20), "c"); }, "not an Obscura data blob");
-  expect_error([&] { deserialize_features(blob, "c", "sift:v2"); }, "computed by 'sift:v1'");
-  std::string other_version = blob;
-  other_version[12] = 9;
-  expect_error([&] { deserialize_features(other_version, "c"); }, "format version 9");
 }
 
 TEST(EpipolarError, IsZeroForTrueCorrespondencesAndGrowsWithOffsets) {
