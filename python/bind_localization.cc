@@ -20,7 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 
 py::dict timings_dict(const StageTimings& t) {
-  return py::dict(py::arg("obfuscate_ms") = t.obfuscate_ms, py::arg("extract_ms") = t.extract_ms,
+  return py::dict(py::arg("obfuscate_ms") = t.obfuscate_ms, py::arg("descriptor_ms") = t.descriptor_ms,
+                  py::arg("extract_ms") = t.extract_ms,
                   py::arg("retrieve_ms") = t.retrieve_ms, py::arg("match_ms") = t.match_ms,
                   py::arg("rerank_ms") = t.rerank_ms, py::arg("pose_ms") = t.pose_ms,
                   py::arg("total_ms") = t.total_ms);

@@ -127,6 +127,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
   eval->add_option("--thresholds", args->thresholds, "Recall thresholds 'metres,degrees;...'")->capture_default_str();
   eval->add_option("--seed", args->seed, "Seed for obfuscation and retrieval training")->capture_default_str();
   eval->add_option("-j,--jobs", args->jobs, "Images / queries processed in parallel")->capture_default_str();
+  eval->add_option("--threads", args->localize.options.threads,
+                   "Threads each query uses, beside --jobs (the poses are the same for any count)")
+      ->capture_default_str();
   eval->add_option("--shard", args->shard, "Evaluate only shard I/N of the queries (join with `eval merge`)")
       ->capture_default_str();
   eval->add_option("--examples", args->examples, "Queries drawn with their inlier matches in report.html")

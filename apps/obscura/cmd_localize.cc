@@ -12,6 +12,7 @@
 #include "obscura/localization/localizer.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
+#include "obscura/util/stopwatch.h"
 
 namespace obscura::cli {
 namespace {
@@ -43,14 +44,19 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
   command->add_flag("--already-obfuscated", args->already_obfuscated,
                     "The image is already obfuscated with the map's scheme");
   command->add_option("--seed", args->seed, "Seed for obfuscations with random colours")->capture_default_str();
-  command->add_flag("--json", args->json, "Print JSON: pose, inliers per reference, per-stage timings, reason");
+  command->add_flag("--json", args->json, "Print JSON: pose, inliers per reference, per-stage timings (map loading included), reason");
+  command->add_option("--threads", args->localize.options.threads,
+                      "Threads the query uses (the pose is the same for any count)")
+      ->capture_default_str();
   add_localize_options(command, &args->localize);
   command->callback([args, &global] {
     const Camera camera = Camera::parse(args->camera);
     const LocalizeOptions options = localize_options_from(args->localize);
     LocalizerSetup setup;
     setup.models_dir = models_dir(global.models_dir);
+    Stopwatch load_clock;
     const Localizer localizer(args->map, setup);
+    const double load_ms = load_clock.total_ms();
 
     QueryInput query;
     query.name = args->name.empty() ? std::filesystem::path(args->image).filename().string() : args->name;
@@ -62,6 +68,7 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
     if (args->json) {
       nlohmann::json json = localization_result_to_json(result);
       json["name"] = query.name;
+      json["timings_ms"]["load"] = load_ms;
       std::printf("%s\n", json.dump(2).c_str());
     } else if (result.localized) {
       std::printf("%s\n", format_pose_line({query.name, result.cam_from_world}).c_str());

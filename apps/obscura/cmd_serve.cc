@@ -74,7 +74,11 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global) {
   command->add_option("--port", s.port, "TCP port (0: any free port, printed at start)")->capture_default_str();
   command->add_option("--bind", s.bind_address, "Address to listen on (0.0.0.0: every interface)")
       ->capture_default_str();
-  command->add_option("--threads", s.threads, "Requests localized at once")->capture_default_str();
+  command->add_option("--threads", s.threads, "Requests localized at once (workers)")->capture_default_str();
+  command->add_option("--query-threads", args->localize.options.threads,
+                      "Threads each request's localization uses; workers x query threads near the cores "
+                      "(see README, Deployment)")
+      ->capture_default_str();
   command->add_option("--queue", s.queue_capacity, "Requests that may wait for a worker; more get 503")
       ->capture_default_str();
   command->add_option("--api-key-file", args->api_key_file,

@@ -19,20 +19,20 @@ Candidate retrieved_candidate(int reference, float score) {
 
 }  // namespace
 
-Retrieved retrieve_candidates(const LoadedMap& map, const QueryInput& query, const cv::Mat& obfuscated,
-                              const LocalizeOptions& options) {
+std::optional<Eigen::VectorXf> query_descriptor(const LoadedMap& map, const QueryInput& query,
+                                                const cv::Mat& obfuscated) {
+  if (query.global_descriptor || !map.index) return query.global_descriptor;
+  if (map.retrieval.source == RetrievalSource::kObfuscated) return map.describe(obfuscated);
+  if (!query.already_obfuscated) return map.describe(query.image);
+  return std::nullopt;
+}
+
+Retrieved retrieve_candidates(const LoadedMap& map, const QueryInput& query,
+                              const std::optional<Eigen::VectorXf>& descriptor, const LocalizeOptions& options) {
   Retrieved retrieved;
   const int available =
       static_cast<int>(map.references.size()) - (map.index_of.count(query.exclude_reference) ? 1 : 0);
   const int wanted = references_retrieved(options);
-  std::optional<Eigen::VectorXf> descriptor = query.global_descriptor;
-  if (!descriptor && map.index) {
-    if (map.retrieval.source == RetrievalSource::kObfuscated) {
-      descriptor = map.describe(obfuscated);
-    } else if (!query.already_obfuscated) {
-      descriptor = map.describe(query.image);
-    }
-  }
   if (!descriptor || !map.index) {
     if (available > wanted) {
       retrieved.reason = map.index

@@ -1,8 +1,10 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include "obscura/features/features.h"
@@ -27,11 +29,16 @@ struct Retrieved {
   std::string reason;                 // why none, when empty
 };
 
-// The references_retrieved(options) nearest the query by global descriptor (the
-// client's, or one computed here when the map's retrieval source allows), or every
-// reference when the map has no retrieval and no more references than that.
-Retrieved retrieve_candidates(const LoadedMap& map, const QueryInput& query, const cv::Mat& obfuscated,
-                              const LocalizeOptions& options);
+// The query's global descriptor: the client's, or one computed here when the map's
+// retrieval source allows (the obfuscated image, or the original photo when the query
+// came unobfuscated); nothing for maps without retrieval.
+std::optional<Eigen::VectorXf> query_descriptor(const LoadedMap& map, const QueryInput& query,
+                                                const cv::Mat& obfuscated);
+
+// The references_retrieved(options) nearest the query by its global descriptor, or every
+// reference when there is none, the map has no retrieval and no more references than that.
+Retrieved retrieve_candidates(const LoadedMap& map, const QueryInput& query,
+                              const std::optional<Eigen::VectorXf>& descriptor, const LocalizeOptions& options);
 
 // Matches the query's features with each candidate's reference; sets retrieval_rank.
 void match_candidates(const LoadedMap& map, const Features& query, int matches_per_pair,

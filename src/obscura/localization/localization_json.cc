@@ -4,9 +4,10 @@ namespace obscura {
 namespace {
 
 nlohmann::json timings_to_json(const StageTimings& timings) {
-  return {{"obfuscate", timings.obfuscate_ms}, {"extract", timings.extract_ms}, {"retrieve", timings.retrieve_ms},
-          {"match", timings.match_ms},         {"rerank", timings.rerank_ms},   {"pose", timings.pose_ms},
-          {"total", timings.total_ms}};
+  return {{"obfuscate", timings.obfuscate_ms}, {"descriptor", timings.descriptor_ms},
+          {"extract", timings.extract_ms},     {"retrieve", timings.retrieve_ms},
+          {"match", timings.match_ms},         {"rerank", timings.rerank_ms},
+          {"pose", timings.pose_ms},           {"total", timings.total_ms}};
 }
 
 nlohmann::json refinement_to_json(const RefinementReport& report) {

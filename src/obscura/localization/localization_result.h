@@ -27,9 +27,13 @@ struct ReferenceOutcome {
 };
 
 struct StageTimings {
-  // rerank: the two-view verification of the matched shortlist (the shortlist's matching
-  // is in match).
-  double obfuscate_ms = 0, extract_ms = 0, retrieve_ms = 0, match_ms = 0, rerank_ms = 0, pose_ms = 0, total_ms = 0;
+  // descriptor: the query's global descriptor when the localizer computes it (what a
+  // client does in the service); retrieve: the search of the map's index. rerank: the
+  // two-view verification of the matched shortlist (the shortlist's matching is in
+  // match). With several threads stages may overlap: the descriptor is computed beside
+  // obfuscation and extraction, and its time is then the part not hidden behind them.
+  double obfuscate_ms = 0, descriptor_ms = 0, extract_ms = 0, retrieve_ms = 0, match_ms = 0, rerank_ms = 0,
+         pose_ms = 0, total_ms = 0;
 };
 
 // What the segment refinement used and whether it changed the pose.

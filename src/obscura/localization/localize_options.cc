@@ -89,6 +89,7 @@ void LocalizeOptions::check() const {
   track_check.check();
   guided.check();
   refinement.check();
+  if (threads < 1 || threads > 256) fail("threads: expected 1..256, got {}", threads);
 }
 
 int references_retrieved(const LocalizeOptions& options) {

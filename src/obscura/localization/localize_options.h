@@ -120,6 +120,9 @@ struct LocalizeOptions {
   // then not E5+1's, and results report it ("fallback").
   bool lt_fallback = false;
   RefinementOptions refinement;
+  // Threads one query may use (references matched concurrently, extractions side by
+  // side). The result is the same for any count.
+  int threads = 1;
 
   // Throws obscura::Error naming the field path ("rerank.shortlist: expected ...").
   void check() const;

@@ -158,7 +158,10 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   const Features features = map.extractor->extract(obfuscated.image);
   timings.extract_ms = clock.lap_ms();
 
-  Retrieved retrieved = retrieve_candidates(map, query, obfuscated.image, options);
+  const std::optional<Eigen::VectorXf> descriptor = query_descriptor(map, query, obfuscated.image);
+  timings.descriptor_ms = clock.lap_ms();
+
+  Retrieved retrieved = retrieve_candidates(map, query, descriptor, options);
   timings.retrieve_ms = clock.lap_ms();
   if (retrieved.candidates.empty()) {
     result.reason = retrieved.reason.empty() ? "no reference images to match" : retrieved.reason;
