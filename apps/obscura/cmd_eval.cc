@@ -69,6 +69,13 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
                 retrieval["nearest_in_top1"].get<int>(), queries, retrieval["nearest_in_top3"].get<int>(), queries,
                 retrieval["nearest_retrieved"].get<int>(), queries);
   }
+  const nlohmann::json timings = stage_timings_json(output);
+  if (!timings.is_null()) {
+    std::string line = "median ms/query by stage:";
+    for (const auto& [stage, ms] : timings["median_ms"].items()) line += fmt::format(" {} {:.0f},", stage, ms.get<double>());
+    line.pop_back();
+    std::printf("%s\n", line.c_str());
+  }
   const nlohmann::json bandwidth = bandwidth_json(output);
   if (!bandwidth.is_null()) {
     std::string line = "bytes/query:";

@@ -330,6 +330,13 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
   if (!refinement.is_null()) input.tables.push_back(refinement_table(refinement));
   if (auto table = retrieval_table(retrieval_json(output))) input.tables.push_back(std::move(*table));
   if (auto table = bandwidth_table(bandwidth_json(output))) input.tables.push_back(std::move(*table));
+  if (const nlohmann::json timings = stage_timings_json(output); !timings.is_null()) {
+    ReportTable table;
+    table.title = fmt::format("Where a query's time went: median per stage over {} queries", timings["queries"].get<int>());
+    table.header = {"stage", "median (ms)"};
+    for (const auto& [stage, ms] : timings["median_ms"].items()) table.rows.push_back({stage, fmt::format("{:.0f}", ms.get<double>())});
+    input.tables.push_back(std::move(table));
+  }
   write_file_atomic(out_dir / "report.html", render_report_html(input));
 }
 

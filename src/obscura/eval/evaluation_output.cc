@@ -90,6 +90,28 @@ nlohmann::json retrieval_json(const EvaluationOutput& output) {
   return retrieval_accuracy(details);
 }
 
+nlohmann::json stage_timings_json(const EvaluationOutput& output) {
+  std::map<std::string, std::vector<double>> stages;
+  int queries = 0;
+  for (const EvaluatedQuery& query : output.queries) {
+    if (!query.details.is_object() || !query.details.contains("timings_ms")) continue;
+    ++queries;
+    for (const auto& [stage, ms] : query.details["timings_ms"].items()) {
+      if (ms.is_number()) stages[stage].push_back(ms.get<double>());
+    }
+  }
+  if (queries == 0) return nullptr;
+  nlohmann::json medians = nlohmann::json::object();
+  for (auto& [stage, times] : stages) {
+    const auto middle = times.begin() + times.size() / 2;
+    std::nth_element(times.begin(), middle, times.end());
+    double median = *middle;
+    if (times.size() % 2 == 0) median = (median + *std::max_element(times.begin(), middle)) / 2;
+    medians[stage] = median;
+  }
+  return {{"queries", queries}, {"median_ms", medians}};
+}
+
 void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   fs::create_directories(dir);
   std::vector<NamedPose> poses;
@@ -111,10 +133,13 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   if (!refinement.is_null()) write_file_atomic(dir / "refinement.json", refinement.dump(2) + "\n");
   const nlohmann::json retrieval = retrieval_json(output);
   if (!retrieval.is_null()) write_file_atomic(dir / "retrieval.json", retrieval.dump(2) + "\n");
+  const nlohmann::json timings = stage_timings_json(output);
+  if (!timings.is_null()) write_file_atomic(dir / "timings.json", timings.dump(2) + "\n");
 }
 
 std::vector<std::string> evaluation_file_names() {
-  return {"results.txt", "metrics.json", "details.json", "bandwidth.json", "refinement.json", "retrieval.json"};
+  return {"results.txt", "metrics.json", "details.json", "bandwidth.json", "refinement.json", "retrieval.json",
+          "timings.json"};
 }
 
 EvaluationOutput read_evaluation(const fs::path& dir) {

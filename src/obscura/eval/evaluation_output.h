@@ -47,10 +47,15 @@ nlohmann::json refinement_summary(const EvaluationOutput& output);
 // retrieval_accuracy (eval/retrieval_accuracy.h) over the queries' details.
 nlohmann::json retrieval_json(const EvaluationOutput& output);
 
+// {"queries": N, "median_ms": {stage: median}}: the median of each stage's time over the
+// queries' details ("timings_ms"), total included. Null when no query has timings.
+nlohmann::json stage_timings_json(const EvaluationOutput& output);
+
 // Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json,
 // DIR/details.json (per query: reason, retrieval, inliers, timings) and, when not null,
 // DIR/bandwidth.json (bandwidth_json), DIR/refinement.json (refinement_summary) and
-// DIR/retrieval.json (retrieval_json), each atomically.
+// DIR/retrieval.json (retrieval_json) and DIR/timings.json (stage_timings_json), each
+// atomically.
 void write_evaluation(const std::filesystem::path& dir, const EvaluationOutput& output);
 // The names of every file write_evaluation may write.
 std::vector<std::string> evaluation_file_names();

@@ -178,4 +178,22 @@ Features OpenCVExtractor::extract(const cv::Mat& image) const {
   return features;
 }
 
+Features root_sift_from_sift(const Features& sift) {
+  if (sift.extractor != feature_name(OpenCVFeature::kSift)) {
+    fail("RootSIFT from SIFT: got {} features", sift.extractor.empty() ? "unnamed" : sift.extractor);
+  }
+  Features root = sift;
+  root.extractor = feature_name(OpenCVFeature::kRootSift);
+  root.descriptors = sift.descriptors.clone();
+  root_normalize(root.descriptors);
+  return root;
+}
+
+bool is_root_sift_of(const FeatureExtractor& root_sift, const FeatureExtractor& sift) {
+  const std::string sift_name = feature_name(OpenCVFeature::kSift);
+  const std::string root_name = feature_name(OpenCVFeature::kRootSift);
+  return sift.name() == sift_name && root_sift.name() == root_name &&
+         root_sift.signature().substr(root_name.size()) == sift.signature().substr(sift_name.size());
+}
+
 }  // namespace obscura

@@ -41,4 +41,13 @@ class OpenCVExtractor final : public FeatureExtractor {
   OpenCVExtractorOptions options_;
 };
 
+// RootSIFT from SIFT features of the same image and options (the same keypoints, each
+// descriptor root-normalized): exactly what the RootSIFT extractor gives, without a second
+// extraction. Throws when `sift` holds other features.
+Features root_sift_from_sift(const Features& sift);
+
+// Whether `root_sift` is the RootSIFT extractor with the options of SIFT extractor `sift`,
+// so that root_sift_from_sift of the latter's features equals the former's.
+bool is_root_sift_of(const FeatureExtractor& root_sift, const FeatureExtractor& sift);
+
 }  // namespace obscura

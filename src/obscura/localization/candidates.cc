@@ -6,6 +6,7 @@
 
 #include "obscura/features/matcher.h"
 #include "obscura/localization/guided_matching.h"
+#include "obscura/util/parallel.h"
 
 namespace obscura {
 namespace {
@@ -60,15 +61,15 @@ Retrieved retrieve_candidates(const LoadedMap& map, const QueryInput& query,
   return retrieved;
 }
 
-void match_candidates(const LoadedMap& map, const Features& query, int matches_per_pair,
+void match_candidates(const LoadedMap& map, const Features& query, int matches_per_pair, int threads,
                       std::vector<Candidate>* candidates) {
   MatcherOptions matcher = map.matcher;
   matcher.top_n = matches_per_pair;
-  for (size_t c = 0; c < candidates->size(); ++c) {
+  parallel_for(candidates->size(), threads, [&](size_t c) {
     Candidate& candidate = (*candidates)[c];
     candidate.retrieval_rank = static_cast<int>(c);
     candidate.matches = match_features(query, map.references[candidate.reference].features, matcher);
-  }
+  });
 }
 
 std::vector<Candidate> rerank_candidates(const LoadedMap& map, const Camera& query_camera, const Features& query,
@@ -82,6 +83,7 @@ std::vector<Candidate> rerank_candidates(const LoadedMap& map, const Camera& que
   rerank_options.max_epipolar_error_px = options.max_epipolar_error_px;
   rerank_options.min_inliers = options.rerank.min_inliers;
   rerank_options.seed = options.ransac.seed;
+  rerank_options.threads = options.threads;
   std::vector<RerankCandidate> inputs;
   for (const Candidate& candidate : candidates) {
     const LoadedReference& reference = map.references[candidate.reference];
@@ -114,13 +116,14 @@ void sort_by_retrieval_rank(std::vector<Candidate>* candidates) {
 std::vector<Candidate> guided_candidates(const LoadedMap& map, const Camera& query_camera, const Features& query,
                                          const Rigid3d& query_from_world, const LocalizeOptions& options,
                                          std::vector<Candidate> candidates) {
-  for (Candidate& candidate : candidates) {
+  parallel_for(candidates.size(), options.threads, [&](size_t c) {
+    Candidate& candidate = candidates[c];
     const LoadedReference& reference = map.references[candidate.reference];
     candidate.matches = match_along_epipolar_lines(query, query_camera, query_from_world, reference.features,
                                                    reference.camera, reference.cam_from_world,
                                                    options.guided.matching);
     keep_most_confident(candidate.matches, options.matching.matches_per_pair);
-  }
+  });
   return candidates;
 }
 

@@ -40,8 +40,9 @@ std::optional<Eigen::VectorXf> query_descriptor(const LoadedMap& map, const Quer
 Retrieved retrieve_candidates(const LoadedMap& map, const QueryInput& query,
                               const std::optional<Eigen::VectorXf>& descriptor, const LocalizeOptions& options);
 
-// Matches the query's features with each candidate's reference; sets retrieval_rank.
-void match_candidates(const LoadedMap& map, const Features& query, int matches_per_pair,
+// Matches the query's features with each candidate's reference, `threads` references at
+// once; sets retrieval_rank.
+void match_candidates(const LoadedMap& map, const Features& query, int matches_per_pair, int threads,
                       std::vector<Candidate>* candidates);
 
 // With options.rerank.score: verifies the matched candidates and keeps the best top_k in

@@ -122,7 +122,8 @@ PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& quer
   for (int round = 0; round < 2; ++round) {
     std::vector<QueryObservation> completed = e5p1.inlier_observations;
     const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
-        query, query_camera, guide, guided_references, options.guided.matching, options.matching.matches_per_pair);
+        query, query_camera, guide, guided_references, options.guided.matching, options.matching.matches_per_pair,
+        options.threads);
     completed.insert(completed.end(), guided.begin(), guided.end());
     // Two references triangulate any pair of matches on the query ray's epipolar lines
     // when their centres and the query's are nearly collinear (the layout that makes the

@@ -25,17 +25,74 @@ std::vector<std::optional<Eigen::Vector3d>> bearings(const Features& features, c
   return result;
 }
 
+// Reference bearings as columns (x, y; the third coordinate is 1), NaN where a pixel
+// cannot be undistorted, so that the band test below fails for them.
+struct BearingColumns {
+  std::vector<double> x, y;
+};
+
+BearingColumns columns_of(const std::vector<std::optional<Eigen::Vector3d>>& bearings) {
+  BearingColumns columns;
+  columns.x.resize(bearings.size(), std::numeric_limits<double>::quiet_NaN());
+  columns.y.resize(bearings.size(), std::numeric_limits<double>::quiet_NaN());
+  for (size_t j = 0; j < bearings.size(); ++j) {
+    if (!bearings[j]) continue;
+    columns.x[j] = bearings[j]->x();
+    columns.y[j] = bearings[j]->y();
+  }
+  return columns;
+}
+
+// Appends to `hits` the reference keypoints whose bearing lies within `max_residual` of
+// `line` (|line . (x, y, 1)|, summed as Eigen's dot of 3-vectors does), in increasing
+// order. Few keypoints lie in a band: chunks with none are skipped after one vector test.
+// AVX2 without FMA, so the residuals round as the portable build's do.
+[[gnu::target_clones("avx2", "default")]] void keypoints_in_band(const double* __restrict x,
+                                                                 const double* __restrict y, int count,
+                                                                 double a, double b, double c,
+                                                                 double max_residual, std::vector<int>& hits) {
+  constexpr int kChunk = 16;
+  int j0 = 0;
+  for (; j0 + kChunk <= count; j0 += kChunk) {
+    int any = 0;
+    for (int j = j0; j < j0 + kChunk; ++j) any |= std::abs((a * x[j] + b * y[j]) + c) <= max_residual;
+    if (!any) continue;
+    for (int j = j0; j < j0 + kChunk; ++j) {
+      if (std::abs((a * x[j] + b * y[j]) + c) <= max_residual) hits.push_back(j);
+    }
+  }
+  for (; j0 < count; ++j0) {
+    if (std::abs((a * x[j0] + b * y[j0]) + c) <= max_residual) hits.push_back(j0);
+  }
+}
+
+// Squared Euclidean distance of two float rows in eight interleaved sums (so that it
+// vectorizes); exact, and equal to a sum in any order, for integer-valued descriptors
+// such as OpenCV's SIFT.
+[[gnu::target_clones("avx2", "default")]] float squared_distance(const float* __restrict x,
+                                                                 const float* __restrict y, int dim) {
+  constexpr int kLanes = 8;
+  float sums[kLanes] = {};
+  int k = 0;
+  for (; k + kLanes <= dim; k += kLanes) {
+    for (int l = 0; l < kLanes; ++l) {
+      const float d = x[k + l] - y[k + l];
+      sums[l] += d * d;
+    }
+  }
+  for (; k < dim; ++k) {
+    const float d = x[k] - y[k];
+    sums[0] += d * d;
+  }
+  float total = 0;
+  for (int l = 0; l < kLanes; ++l) total += sums[l];
+  return total;
+}
+
 // Descriptor distance: Euclidean for float rows, Hamming for binary ones.
 double descriptor_distance(const cv::Mat& a, int i, const cv::Mat& b, int j) {
   if (a.type() == CV_8U) return cv::hal::normHamming(a.ptr<uchar>(i), b.ptr<uchar>(j), a.cols);
-  const float* x = a.ptr<float>(i);
-  const float* y = b.ptr<float>(j);
-  double sum = 0;
-  for (int k = 0; k < a.cols; ++k) {
-    const double d = x[k] - y[k];
-    sum += d * d;
-  }
-  return std::sqrt(sum);
+  return std::sqrt(static_cast<double>(squared_distance(a.ptr<float>(i), b.ptr<float>(j), a.cols)));
 }
 
 // Both depths of the closest approach of the rays q (from the query centre) and r (from
@@ -76,11 +133,15 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
 
   const auto query_bearings = bearings(query, query_camera);
   const auto reference_bearings = bearings(reference, reference_camera);
+  const BearingColumns reference_columns = columns_of(reference_bearings);
   // Reference bearings in the query's frame, for the cheirality test.
   std::vector<Eigen::Vector3d> reference_rays(reference.size(), Eigen::Vector3d::Zero());
   for (size_t j = 0; j < reference.size(); ++j) {
     if (reference_bearings[j]) reference_rays[j] = R * *reference_bearings[j];
   }
+  const cv::Mat query_descriptors = query.descriptors.isContinuous() ? query.descriptors : query.descriptors.clone();
+  const cv::Mat reference_descriptors =
+      reference.descriptors.isContinuous() ? reference.descriptors : reference.descriptors.clone();
   const Eigen::Vector3d center_r_in_query = t;  // reference centre seen from the query: R·0 + t
 
   // Best query keypoint per reference keypoint, for the mutual check.
@@ -92,6 +153,7 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
   std::vector<Candidate> best(query.size());
   std::vector<double> reference_best(reference.size(), kInfinity);
   std::vector<int> reference_best_query(reference.size(), -1);
+  std::vector<int> in_band;
   for (size_t i = 0; i < query.size(); ++i) {
     if (!query_bearings[i]) continue;
     const Eigen::Vector3d line = E.transpose() * *query_bearings[i];  // in reference normalized coordinates
@@ -99,12 +161,12 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
     if (!(norm > 0)) continue;
     const double max_residual = options.max_epipolar_distance_px * norm;
     Candidate& candidate = best[i];
-    for (size_t j = 0; j < reference.size(); ++j) {
-      if (!reference_bearings[j]) continue;
-      if (std::abs(line.dot(*reference_bearings[j])) > max_residual) continue;
+    in_band.clear();
+    keypoints_in_band(reference_columns.x.data(), reference_columns.y.data(), static_cast<int>(reference.size()),
+                      line.x(), line.y(), line.z(), max_residual, in_band);
+    for (const int j : in_band) {
       if (!in_front_of_both(*query_bearings[i], center_r_in_query, reference_rays[j])) continue;
-      const double d = descriptor_distance(query.descriptors, static_cast<int>(i), reference.descriptors,
-                                           static_cast<int>(j));
+      const double d = descriptor_distance(query_descriptors, static_cast<int>(i), reference_descriptors, j);
       if (d < candidate.d1) {
         candidate.d2 = candidate.d1;
         candidate.d1 = d;

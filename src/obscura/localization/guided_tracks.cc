@@ -1,6 +1,7 @@
 #include "obscura/localization/guided_tracks.h"
 
 #include "obscura/util/error.h"
+#include "obscura/util/parallel.h"
 
 namespace obscura {
 
@@ -8,22 +9,25 @@ std::vector<QueryObservation> match_tracks_along_epipolar_lines(const Features& 
                                                                 const Rigid3d& query_from_world,
                                                                 const std::vector<GuidedReference>& references,
                                                                 const GuidedMatchingOptions& options,
-                                                                int max_matches_per_reference) {
-  std::vector<QueryObservation> observations;
+                                                                int max_matches_per_reference, int threads) {
   for (size_t r = 0; r < references.size(); ++r) {
-    const GuidedReference& reference = references[r];
-    if (reference.camera == nullptr || reference.features == nullptr) {
+    if (references[r].camera == nullptr || references[r].features == nullptr) {
       fail("guided tracks: reference {} has no camera or no features", r);
     }
-    std::vector<Match> matches =
-        match_along_epipolar_lines(query, query_camera, query_from_world, *reference.features, *reference.camera,
-                                   reference.cam_from_world, options);
-    keep_most_confident(matches, max_matches_per_reference);
-    for (const Match& match : matches) {
+  }
+  std::vector<std::vector<Match>> matches(references.size());
+  parallel_for(references.size(), threads, [&](size_t r) {
+    const GuidedReference& reference = references[r];
+    matches[r] = match_along_epipolar_lines(query, query_camera, query_from_world, *reference.features,
+                                            *reference.camera, reference.cam_from_world, options);
+    keep_most_confident(matches[r], max_matches_per_reference);
+  });
+  std::vector<QueryObservation> observations;
+  for (size_t r = 0; r < references.size(); ++r) {
+    for (const Match& match : matches[r]) {
       const Keypoint& q = query.keypoints[match.query];
-      const Keypoint& k = reference.features->keypoints[match.reference];
-      observations.push_back({static_cast<int>(r), q.position(), k.position(), match.query,
-                              match.confidence});
+      const Keypoint& k = references[r].features->keypoints[match.reference];
+      observations.push_back({static_cast<int>(r), q.position(), k.position(), match.query, match.confidence});
     }
   }
   return observations;

@@ -21,7 +21,8 @@ struct GuidedReference {
 // `query_from_world` predicts (match_along_epipolar_lines), and returns the matches as
 // observations for local triangulation (observation.reference = position in
 // `references`, query_keypoint set, so matches of one query keypoint form one track).
-// At most `max_matches_per_reference` per reference, the most confident (0: all).
+// At most `max_matches_per_reference` per reference, the most confident (0: all). The
+// references are matched on `threads` threads; the result does not depend on it.
 //
 // Why it fixes E5+1's scale although the matches are chosen by the E5+1 pose: when the
 // reference centres lie near a line through the query, sliding the query along that line
@@ -32,6 +33,6 @@ std::vector<QueryObservation> match_tracks_along_epipolar_lines(const Features& 
                                                                 const Rigid3d& query_from_world,
                                                                 const std::vector<GuidedReference>& references,
                                                                 const GuidedMatchingOptions& options,
-                                                                int max_matches_per_reference);
+                                                                int max_matches_per_reference, int threads = 1);
 
 }  // namespace obscura

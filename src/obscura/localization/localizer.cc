@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "obscura/features/opencv_extractor.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/localization/candidates.h"
 #include "obscura/localization/e5p1_localization.h"
@@ -12,6 +13,7 @@
 #include "obscura/map/loaded_map.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
+#include "obscura/util/parallel.h"
 #include "obscura/util/stopwatch.h"
 
 namespace obscura {
@@ -151,15 +153,42 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   LocalizationResult result;
   StageTimings& timings = result.timings;
 
-  const ObfuscatedQuery obfuscated = obfuscate(*impl_->query_obfuscator, impl_->models_dir, query);
+  // The descriptor of the original photo does not depend on the obfuscation: with two
+  // threads it is computed beside obfuscation and extraction. For the original scheme the
+  // features matched also give it (RootSIFT is root-normalized SIFT).
+  const bool photo_descriptor = !query.global_descriptor && map.index &&
+                                map.retrieval.source == RetrievalSource::kOriginal && !query.already_obfuscated;
+  const bool shared_extraction = photo_descriptor && impl_->query_scheme.method == "original" &&
+                                 is_root_sift_of(*map.retrieval_extractor, *map.extractor);
+  ObfuscatedQuery obfuscated;
+  Features features;
+  std::optional<Eigen::VectorXf> descriptor;
+  const auto obfuscate_and_extract = [&] {
+    Stopwatch stage;
+    obfuscated = obfuscate(*impl_->query_obfuscator, impl_->models_dir, query);
+    timings.obfuscate_ms = stage.lap_ms();
+    features = map.extractor->extract(obfuscated.image);
+    timings.extract_ms = stage.lap_ms();
+  };
+  const auto describe_photo = [&] {
+    Stopwatch stage;
+    descriptor = map.describe(query.image);
+    timings.descriptor_ms = stage.lap_ms();
+  };
+  if (photo_descriptor && !shared_extraction && options.threads > 1) {
+    parallel_for(2, 2, [&](size_t task) { task == 0 ? obfuscate_and_extract() : describe_photo(); });
+  } else {
+    obfuscate_and_extract();
+    if (photo_descriptor && !shared_extraction) describe_photo();
+  }
   result.obfuscated_query = obfuscated.image;
-  timings.obfuscate_ms = clock.lap_ms();
-
-  const Features features = map.extractor->extract(obfuscated.image);
-  timings.extract_ms = clock.lap_ms();
-
-  const std::optional<Eigen::VectorXf> descriptor = query_descriptor(map, query, obfuscated.image);
-  timings.descriptor_ms = clock.lap_ms();
+  clock.lap_ms();
+  if (shared_extraction) {
+    descriptor = vlad_encode(*map.vocabulary, root_sift_from_sift(features));
+  } else if (!photo_descriptor) {
+    descriptor = query_descriptor(map, query, obfuscated.image);
+  }
+  timings.descriptor_ms += clock.lap_ms();
 
   Retrieved retrieved = retrieve_candidates(map, query, descriptor, options);
   timings.retrieve_ms = clock.lap_ms();
@@ -169,7 +198,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     return result;
   }
 
-  match_candidates(map, features, options.matching.matches_per_pair, &retrieved.candidates);
+  match_candidates(map, features, options.matching.matches_per_pair, options.threads, &retrieved.candidates);
   timings.match_ms = clock.lap_ms();
 
   std::vector<Candidate> candidates =

@@ -4,6 +4,7 @@
 
 #include "obscura/estimators/relative_pose.h"
 #include "obscura/util/error.h"
+#include "obscura/util/parallel.h"
 
 namespace obscura {
 
@@ -20,6 +21,7 @@ void RerankingOptions::check() const {
     fail("re-ranking max_epipolar_error_px: expected a positive threshold, got {}", max_epipolar_error_px);
   }
   if (min_inliers < 5) fail("re-ranking min_inliers: expected >= 5 (the five-point solver's sample), got {}", min_inliers);
+  if (threads < 1) fail("re-ranking threads: expected >= 1, got {}", threads);
   if (ransac_max_iterations < 1) {
     fail("re-ranking ransac_max_iterations: expected at least 1, got {}", ransac_max_iterations);
   }
@@ -36,21 +38,23 @@ std::vector<RerankedCandidate> rerank_by_verification(const Camera& query_camera
   pose_options.min_inliers = options.min_inliers;
 
   std::vector<RerankedCandidate> reranked(candidates.size());
-  for (size_t c = 0; c < candidates.size(); ++c) {
+  parallel_for(candidates.size(), options.threads, [&](size_t c) {
     const RerankCandidate& candidate = candidates[c];
     RerankedCandidate& outcome = reranked[c];
     outcome.candidate = static_cast<int>(c);
-    pose_options.ransac.seed = options.seed + c;
-    const RelativePoseEstimate estimate = estimate_relative_pose(
-        query_camera, candidate.query_points, candidate.camera, candidate.reference_points, pose_options, candidate.scores);
+    RelativePoseOptions candidate_options = pose_options;
+    candidate_options.ransac.seed = options.seed + c;
+    const RelativePoseEstimate estimate = estimate_relative_pose(query_camera, candidate.query_points, candidate.camera,
+                                                                 candidate.reference_points, candidate_options,
+                                                                 candidate.scores);
     outcome.num_inliers = estimate.num_inliers;
     outcome.verified = estimate.success;
-    if (!estimate.success) continue;
+    if (!estimate.success) return;
     std::vector<double> parallax = estimate.inlier_parallax_deg;
     const auto middle = parallax.begin() + parallax.size() / 2;
     std::nth_element(parallax.begin(), middle, parallax.end());
     outcome.median_parallax_deg = *middle;
-  }
+  });
 
   const auto by_retrieval = [&](const RerankedCandidate& a, const RerankedCandidate& b) {
     return candidates[a.candidate].retrieval_score > candidates[b.candidate].retrieval_score;

@@ -33,6 +33,7 @@ struct RerankingOptions {
   int min_inliers = 15;
   int ransac_max_iterations = 1000;
   uint64_t seed = 0;  // candidate c is verified with seed + c
+  int threads = 1;    // candidates verified at once; the result does not depend on it
 
   void check() const;
 };
