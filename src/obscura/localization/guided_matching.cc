@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include <Eigen/Geometry>
 #include <opencv2/core/hal/hal.hpp>
@@ -25,28 +26,64 @@ std::vector<std::optional<Eigen::Vector3d>> bearings(const Features& features, c
   return result;
 }
 
-// Reference bearings as columns (x, y; the third coordinate is 1), NaN where a pixel
-// cannot be undistorted, so that the band test below fails for them.
-struct BearingColumns {
+// The reference bearings in strips of neighbouring x, each strip by increasing y, as
+// columns (x, y; the third coordinate is 1) with the keypoint of each entry: the keypoints
+// near a line then lie in one y-range per strip, and only those ranges are tested.
+// Keypoints that cannot be undistorted are left out.
+struct BearingStrips {
   std::vector<double> x, y;
+  std::vector<int> keypoint;
+  std::vector<int> begin;  // strip s holds the entries [begin[s], begin[s + 1])
+  std::vector<double> min_x, max_x;
 };
 
-BearingColumns columns_of(const std::vector<std::optional<Eigen::Vector3d>>& bearings) {
-  BearingColumns columns;
-  columns.x.resize(bearings.size(), std::numeric_limits<double>::quiet_NaN());
-  columns.y.resize(bearings.size(), std::numeric_limits<double>::quiet_NaN());
+BearingStrips strips_of(const std::vector<std::optional<Eigen::Vector3d>>& bearings) {
+  std::vector<int> order;
   for (size_t j = 0; j < bearings.size(); ++j) {
-    if (!bearings[j]) continue;
-    columns.x[j] = bearings[j]->x();
-    columns.y[j] = bearings[j]->y();
+    if (bearings[j]) order.push_back(static_cast<int>(j));
   }
-  return columns;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return bearings[a]->x() < bearings[b]->x(); });
+  constexpr int kPerStrip = 200;  // about 30 strips for SIFT's 6000 keypoints
+  const int count = static_cast<int>(order.size());
+  const int strips = std::clamp(count / kPerStrip, 1, 32);
+  BearingStrips result;
+  result.begin.push_back(0);
+  for (int s = 0; s < strips; ++s) {
+    const auto first = order.begin() + static_cast<ptrdiff_t>(count) * s / strips;
+    const auto last = order.begin() + static_cast<ptrdiff_t>(count) * (s + 1) / strips;
+    result.min_x.push_back(first == last ? 0 : bearings[*first]->x());
+    result.max_x.push_back(first == last ? 0 : bearings[*(last - 1)]->x());
+    std::stable_sort(first, last, [&](int a, int b) { return bearings[a]->y() < bearings[b]->y(); });
+    for (auto it = first; it != last; ++it) {
+      result.x.push_back(bearings[*it]->x());
+      result.y.push_back(bearings[*it]->y());
+      result.keypoint.push_back(*it);
+    }
+    result.begin.push_back(static_cast<int>(result.x.size()));
+  }
+  return result;
 }
 
-// Appends to `hits` the reference keypoints whose bearing lies within `max_residual` of
-// `line` (|line . (x, y, 1)|, summed as Eigen's dot of 3-vectors does), in increasing
-// order. Few keypoints lie in a band: chunks with none are skipped after one vector test.
-// AVX2 without FMA, so the residuals round as the portable build's do.
+// The entries of strip `s` whose y may put them within `max_residual` of the line
+// a x + b y + c = 0 (a superset: the band test decides), as [first, last).
+std::pair<int, int> strip_range(const BearingStrips& strips, int s, double a, double b, double c,
+                                double max_residual) {
+  const int first = strips.begin[s], last = strips.begin[s + 1];
+  const double y0 = -(a * strips.min_x[s] + c) / b, y1 = -(a * strips.max_x[s] + c) / b;
+  const double half = max_residual / std::abs(b);
+  // Far more than the rounding of the band test, so that no keypoint it keeps is missed.
+  const double slack = 1e-7 * (1 + std::abs(y0) + std::abs(y1) + half);
+  const double low = std::min(y0, y1) - half - slack, high = std::max(y0, y1) + half + slack;
+  if (!std::isfinite(low) || !std::isfinite(high)) return {first, last};  // (nearly) parallel to the strips
+  const double* y = strips.y.data();
+  return {static_cast<int>(std::lower_bound(y + first, y + last, low) - y),
+          static_cast<int>(std::upper_bound(y + first, y + last, high) - y)};
+}
+
+// Appends to `hits` the entries (offsets from x, y) whose bearing lies within
+// `max_residual` of the line a x + b y + c = 0 (|(a x + b y) + c|, summed as Eigen's dot
+// of 3-vectors does), in increasing order. Chunks with none are skipped after one vector
+// test. AVX2 without FMA, so the residuals round as the portable build's do.
 [[gnu::target_clones("avx2", "default")]] void keypoints_in_band(const double* __restrict x,
                                                                  const double* __restrict y, int count,
                                                                  double a, double b, double c,
@@ -133,7 +170,7 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
 
   const auto query_bearings = bearings(query, query_camera);
   const auto reference_bearings = bearings(reference, reference_camera);
-  const BearingColumns reference_columns = columns_of(reference_bearings);
+  const BearingStrips reference_strips = strips_of(reference_bearings);
   // Reference bearings in the query's frame, for the cheirality test.
   std::vector<Eigen::Vector3d> reference_rays(reference.size(), Eigen::Vector3d::Zero());
   for (size_t j = 0; j < reference.size(); ++j) {
@@ -153,7 +190,7 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
   std::vector<Candidate> best(query.size());
   std::vector<double> reference_best(reference.size(), kInfinity);
   std::vector<int> reference_best_query(reference.size(), -1);
-  std::vector<int> in_band;
+  std::vector<int> in_band, in_strip;
   for (size_t i = 0; i < query.size(); ++i) {
     if (!query_bearings[i]) continue;
     const Eigen::Vector3d line = E.transpose() * *query_bearings[i];  // in reference normalized coordinates
@@ -162,8 +199,16 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
     const double max_residual = options.max_epipolar_distance_px * norm;
     Candidate& candidate = best[i];
     in_band.clear();
-    keypoints_in_band(reference_columns.x.data(), reference_columns.y.data(), static_cast<int>(reference.size()),
-                      line.x(), line.y(), line.z(), max_residual, in_band);
+    for (size_t strip = 0; strip + 1 < reference_strips.begin.size(); ++strip) {
+      const auto [first, last] =
+          strip_range(reference_strips, static_cast<int>(strip), line.x(), line.y(), line.z(), max_residual);
+      in_strip.clear();
+      keypoints_in_band(reference_strips.x.data() + first, reference_strips.y.data() + first, last - first, line.x(),
+                        line.y(), line.z(), max_residual, in_strip);
+      for (const int entry : in_strip) in_band.push_back(reference_strips.keypoint[first + entry]);
+    }
+    // In keypoint order, as an exhaustive scan meets them: ties keep the first keypoint.
+    std::sort(in_band.begin(), in_band.end());
     for (const int j : in_band) {
       if (!in_front_of_both(*query_bearings[i], center_r_in_query, reference_rays[j])) continue;
       const double d = descriptor_distance(query_descriptors, static_cast<int>(i), reference_descriptors, j);

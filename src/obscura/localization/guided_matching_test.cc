@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "obscura/geometry/skew.h"
 #include "obscura/geometry/synthetic.h"
 #include "obscura/util/error.h"
 #include "obscura/util/random.h"
@@ -92,6 +95,88 @@ TEST(GuidedMatching, AWrongPoseFindsFewMatches) {
   Rigid3d wrong = scene.query_from_world;
   wrong.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY())) * wrong.rotation;
   EXPECT_LT(guided(scene, wrong).size(), 60u);
+}
+
+// The definition, keypoint pair by keypoint pair: every reference keypoint within the band
+// and in front of both cameras is a candidate; nearest and second nearest per query
+// keypoint, nearest query keypoint per reference keypoint (first on ties), ratio test,
+// mutual check.
+std::vector<Match> exhaustive_guided(const TwoViewScene& scene, const Rigid3d& query_from_world, double band_px,
+                                     double ratio) {
+  const Rigid3d query_from_reference = query_from_world * scene.reference_from_world.inverse();
+  const Eigen::Matrix3d R = query_from_reference.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = query_from_reference.translation;
+  const Eigen::Matrix3d E = skew(t) * R;
+  const double fx = scene.camera.focal_x(), fy = scene.camera.focal_y();
+  const auto bearing = [&](const Keypoint& k) { return scene.camera.pixel_to_normalized(k.position())->homogeneous().eval(); };
+  const auto distance = [](const cv::Mat& a, int i, const cv::Mat& b, int j) { return cv::norm(a.row(i), b.row(j)); };
+  const int nq = static_cast<int>(scene.query.size()), nr = static_cast<int>(scene.reference.size());
+  std::vector<int> best(nq, -1);
+  std::vector<double> d1(nq, INFINITY), d2(nq, INFINITY), reference_best(nr, INFINITY);
+  std::vector<int> reference_best_query(nr, -1);
+  for (int i = 0; i < nq; ++i) {
+    const Eigen::Vector3d q = bearing(scene.query.keypoints[i]);
+    const Eigen::Vector3d line = E.transpose() * q;
+    const double max_residual = band_px * std::hypot(line.x() / fx, line.y() / fy);
+    for (int j = 0; j < nr; ++j) {
+      const Eigen::Vector3d r = bearing(scene.reference.keypoints[j]);
+      if (std::abs(line.dot(r)) > max_residual) continue;
+      const Eigen::Vector3d ray = R * r;
+      const double qq = q.squaredNorm(), qr = q.dot(ray), rr = ray.squaredNorm(), det = qq * rr - qr * qr;
+      if (!(det > 1e-15 * qq * rr)) continue;
+      if ((rr * q.dot(t) - qr * ray.dot(t)) / det <= 0 || (qr * q.dot(t) - qq * ray.dot(t)) / det <= 0) continue;
+      const double d = distance(scene.query.descriptors, i, scene.reference.descriptors, j);
+      if (d < d1[i]) {
+        d2[i] = d1[i];
+        d1[i] = d;
+        best[i] = j;
+      } else if (d < d2[i]) {
+        d2[i] = d;
+      }
+      if (d < reference_best[j]) {
+        reference_best[j] = d;
+        reference_best_query[j] = i;
+      }
+    }
+  }
+  std::vector<Match> matches;
+  for (int i = 0; i < nq; ++i) {
+    if (best[i] < 0 || reference_best_query[best[i]] != i || !(d1[i] < ratio * d2[i])) continue;
+    matches.push_back({i, best[i], std::isfinite(d2[i]) && d2[i] > 0 ? static_cast<float>(1 - d1[i] / d2[i]) : 1.0f});
+  }
+  std::stable_sort(matches.begin(), matches.end(), [](const Match& a, const Match& b) { return a.confidence > b.confidence; });
+  return matches;
+}
+
+TEST(GuidedMatching, FindsExactlyWhatAnExhaustiveScanFinds) {
+  // Integer descriptors (as SIFT's), so that both sides compute the same distances; many
+  // keypoints, wide bands and a wrong pose, so that the strips the search uses matter.
+  TwoViewScene scene = make_scene(6, 1500);
+  Random random(7);
+  for (int r = 0; r < scene.reference.descriptors.rows; ++r) {
+    for (int k = 0; k < 32; ++k) {
+      scene.query.descriptors.at<float>(r, k) = std::round(40 * scene.query.descriptors.at<float>(r, k));
+      scene.reference.descriptors.at<float>(r, k) =
+          std::round(40 * scene.reference.descriptors.at<float>(r, k) + 6 * (random.uniform() - 0.5));
+    }
+  }
+  Rigid3d wrong = scene.query_from_world;
+  wrong.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitX())) * wrong.rotation;
+  size_t total = 0;
+  for (const Rigid3d& pose : {scene.query_from_world, wrong}) {
+    for (const double band : {1.0, 4.0, 30.0}) {
+      const std::vector<Match> fast = guided(scene, pose, {band, 0.9});
+      const std::vector<Match> slow = exhaustive_guided(scene, pose, band, 0.9);
+      ASSERT_EQ(fast.size(), slow.size()) << "band " << band;
+      total += fast.size();
+      for (size_t m = 0; m < fast.size(); ++m) {
+        EXPECT_EQ(fast[m].query, slow[m].query);
+        EXPECT_EQ(fast[m].reference, slow[m].reference);
+        EXPECT_EQ(fast[m].confidence, slow[m].confidence);
+      }
+    }
+  }
+  EXPECT_GT(total, 1500u);
 }
 
 TEST(GuidedMatching, BadInputIsAnError) {
