@@ -11,6 +11,7 @@
 #include "obscura/features/extractor.h"
 #include "obscura/features/feature_cache.h"
 #include "obscura/features/keypoint_selection.h"
+#include "obscura/features/opencv_extractor.h"
 #include "obscura/features/matcher.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"
@@ -212,6 +213,28 @@ TEST(Extractors, AreSafeToShareBetweenThreads) {
       EXPECT_EQ(cv::norm(parallel[i].descriptors, sequential[i].descriptors, cv::NORM_INF), 0) << extractor->name();
     }
   }
+}
+
+TEST(Extractors, RootSiftFromSiftIsTheRootSiftExtraction) {
+  const cv::Mat image = texture(640, 480, 21);
+  const Params options = Params::parse({"max_keypoints=500"});
+  const auto sift = make_extractor("sift", options, "");
+  const auto root_sift = make_extractor("rootsift", options, "");
+  const Features from_sift = root_sift_from_sift(sift->extract(image));
+  const Features extracted = root_sift->extract(image);
+  ASSERT_GT(extracted.size(), 100u);
+  EXPECT_EQ(from_sift.extractor, extracted.extractor);
+  ASSERT_EQ(from_sift.size(), extracted.size());
+  for (size_t k = 0; k < extracted.size(); ++k) {
+    EXPECT_EQ(from_sift.keypoints[k].x, extracted.keypoints[k].x);
+    EXPECT_EQ(from_sift.keypoints[k].y, extracted.keypoints[k].y);
+  }
+  EXPECT_EQ(cv::norm(from_sift.descriptors, extracted.descriptors, cv::NORM_INF), 0.0);
+
+  EXPECT_TRUE(is_root_sift_of(*root_sift, *sift));
+  EXPECT_FALSE(is_root_sift_of(*make_extractor("rootsift", {}, ""), *sift));  // other max_keypoints
+  EXPECT_FALSE(is_root_sift_of(*sift, *sift));
+  EXPECT_THROW(root_sift_from_sift(extracted), Error);
 }
 
 TEST(Extractors, RejectBadNamesParametersAndImages) {

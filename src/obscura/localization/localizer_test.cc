@@ -128,6 +128,31 @@ TEST_F(LocalizerTest, SameInputsAndSeedGiveTheSamePose) {
   EXPECT_EQ(a.num_inliers, b.num_inliers);
 }
 
+TEST_F(LocalizerTest, AnyThreadCountGivesTheSameResult) {
+  for (const char* method : {"original", "segment"}) {
+    const Localizer map = localizer(method);
+    for (const PoseSolver solver : {PoseSolver::kE5p1, PoseSolver::kLocalTriangulation}) {
+      LocalizeOptions options;
+      options.solver = solver;
+      const LocalizationResult one = map.localize(query("0004.jpg"), options);
+      options.threads = 3;
+      const LocalizationResult three = map.localize(query("0004.jpg"), options);
+      const std::string label = std::string(method) + " " + pose_solver_name(solver);
+      ASSERT_TRUE(one.localized) << label << ": " << one.reason;
+      ASSERT_TRUE(three.localized) << label << ": " << three.reason;
+      EXPECT_EQ(one.cam_from_world.translation, three.cam_from_world.translation) << label;
+      EXPECT_EQ(one.cam_from_world.rotation.coeffs(), three.cam_from_world.rotation.coeffs()) << label;
+      EXPECT_EQ(one.num_inliers, three.num_inliers) << label;
+      EXPECT_EQ(one.retrieved, three.retrieved) << label;
+      ASSERT_EQ(one.references.size(), three.references.size()) << label;
+      for (size_t r = 0; r < one.references.size(); ++r) {
+        EXPECT_EQ(one.references[r].matches, three.references[r].matches) << label;
+        EXPECT_EQ(one.references[r].inliers, three.references[r].inliers) << label;
+      }
+    }
+  }
+}
+
 TEST_F(LocalizerTest, UnmatchableQueriesAreNotLocalizedWithAReason) {
   const Localizer original = localizer("original");
   QueryInput blank = query("0004.jpg");
