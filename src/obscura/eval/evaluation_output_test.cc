@@ -35,6 +35,22 @@ TEST(EvaluationOutput, MetricsHaveExactlyTheDocumentedKeys) {
   EXPECT_TRUE(metrics["per_query"][1]["position_error_m"].is_null());
 }
 
+TEST(EvaluationOutput, StageTimingsAreMediansOverTheQueriesThatHaveThem) {
+  EvaluationOutput output;
+  output.config = {{"thresholds", "0.05,1"}};
+  output.queries = {query("a.jpg", true, 0.01), query("b.jpg", true, 0.01), query("c.jpg", false, 0),
+                    query("d.jpg", false, 0), query("e.jpg", false, 0)};
+  EXPECT_TRUE(stage_timings_json(output).is_null());
+  const double extract[] = {300, 100, 200, 400};
+  for (int q = 0; q < 4; ++q) {
+    output.queries[q].details["timings_ms"] = {{"extract", extract[q]}, {"pose", q == 3 ? 1000.0 : 10.0}};
+  }
+  const nlohmann::json timings = stage_timings_json(output);
+  EXPECT_EQ(timings["queries"], 4);
+  EXPECT_DOUBLE_EQ(timings["median_ms"]["extract"].get<double>(), 250);  // an even count: the middle two
+  EXPECT_DOUBLE_EQ(timings["median_ms"]["pose"].get<double>(), 10);      // one slow query moves no median
+}
+
 // The refinement comparison (refinement.json) covers every query; metrics.json keeps
 // exactly its documented keys.
 TEST(EvaluationOutput, RefinementIsComparedOverAllQueries) {
