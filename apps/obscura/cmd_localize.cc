@@ -1,6 +1,8 @@
 // obscura localize: one query photo against a map.
 
+#include <algorithm>
 #include <cstdio>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -45,8 +47,9 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
                     "The image is already obfuscated with the map's scheme");
   command->add_option("--seed", args->seed, "Seed for obfuscations with random colours")->capture_default_str();
   command->add_flag("--json", args->json, "Print JSON: pose, inliers per reference, per-stage timings (map loading included), reason");
+  args->localize.options.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   command->add_option("--threads", args->localize.options.threads,
-                      "Threads the query uses (the pose is the same for any count)")
+                      "Threads the query uses (default: the cores; the pose is the same for any count)")
       ->capture_default_str();
   add_localize_options(command, &args->localize);
   command->callback([args, &global] {
