@@ -138,6 +138,13 @@ size_t Localizer::num_references() const { return impl_->map.references.size(); 
 
 std::optional<Eigen::VectorXf> Localizer::global_descriptor(const cv::Mat& original) const {
   if (impl_->map.retrieval.source != RetrievalSource::kOriginal) return impl_->map.describe(obfuscate_query(original, "query", 0));
+  if (impl_->query_scheme.method == "original") {
+    // The photo as sent, as localize() describes it.
+    QueryInput sent;
+    sent.name = "query";
+    sent.image = original;
+    return impl_->map.describe(obfuscate(*impl_->query_obfuscator, impl_->models_dir, sent).image);
+  }
   return impl_->map.describe(original);
 }
 
@@ -154,12 +161,12 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   StageTimings& timings = result.timings;
 
   // The descriptor of the original photo does not depend on the obfuscation: with two
-  // threads it is computed beside obfuscation and extraction. For the original scheme the
-  // features matched also give it (RootSIFT is root-normalized SIFT).
+  // threads it is computed beside obfuscation and extraction. For the original scheme it
+  // is of the photo as sent (what the client describes too, client.cc), and then the
+  // features matched usually give it (RootSIFT is root-normalized SIFT).
   const bool photo_descriptor = !query.global_descriptor && map.index &&
                                 map.retrieval.source == RetrievalSource::kOriginal && !query.already_obfuscated;
-  const bool shared_extraction = photo_descriptor && impl_->query_scheme.method == "original" &&
-                                 is_root_sift_of(*map.retrieval_extractor, *map.extractor);
+  const bool describe_sent_photo = photo_descriptor && impl_->query_scheme.method == "original";
   ObfuscatedQuery obfuscated;
   Features features;
   std::optional<Eigen::VectorXf> descriptor;
@@ -175,16 +182,18 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     descriptor = map.describe(query.image);
     timings.descriptor_ms = stage.lap_ms();
   };
-  if (photo_descriptor && !shared_extraction && options.threads > 1) {
+  if (photo_descriptor && !describe_sent_photo && options.threads > 1) {
     parallel_for(2, 2, [&](size_t task) { task == 0 ? obfuscate_and_extract() : describe_photo(); });
   } else {
     obfuscate_and_extract();
-    if (photo_descriptor && !shared_extraction) describe_photo();
+    if (photo_descriptor && !describe_sent_photo) describe_photo();
   }
   result.obfuscated_query = obfuscated.image;
   clock.lap_ms();
-  if (shared_extraction) {
-    descriptor = vlad_encode(*map.vocabulary, root_sift_from_sift(features));
+  if (describe_sent_photo) {
+    descriptor = is_root_sift_of(*map.retrieval_extractor, *map.extractor)
+                     ? vlad_encode(*map.vocabulary, root_sift_from_sift(features))
+                     : map.describe(obfuscated.image);
   } else if (!photo_descriptor) {
     descriptor = query_descriptor(map, query, obfuscated.image);
   }

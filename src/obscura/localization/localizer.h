@@ -39,7 +39,8 @@ class Localizer {
   const ObfuscationScheme& query_scheme() const;
   size_t num_references() const;
   // The global descriptor of a query photo as the map's retrieval expects it (what a
-  // client computes locally); nothing for maps that retrieve without descriptors.
+  // client computes locally; for the original scheme, of the photo as sent, JPEG-encoded);
+  // nothing for maps that retrieve without descriptors.
   std::optional<Eigen::VectorXf> global_descriptor(const cv::Mat& original) const;
   // Obfuscates `image` with the query scheme (what a client sends).
   cv::Mat obfuscate_query(const cv::Mat& image, const std::string& name, uint64_t seed) const;

@@ -35,6 +35,8 @@ struct QueryEncoder::Impl {
   std::unique_ptr<Obfuscator> obfuscator;
   std::optional<VladVocabulary> vocabulary;
   std::unique_ptr<FeatureExtractor> retrieval_extractor;
+  // The original scheme: the descriptor is of the photo as sent, as the localizer's own.
+  bool describe_sent_photo = false;
 };
 
 QueryEncoder::QueryEncoder(const MapInfo& map, const std::optional<std::string>& vocabulary,
@@ -51,6 +53,7 @@ QueryEncoder::QueryEncoder(const MapInfo& map, const std::optional<std::string>&
     impl_->vocabulary = deserialize_vlad_vocabulary(*vocabulary, "the server's vocabulary");
     // As the localizer builds it: the map's retrieval extractor with its defaults.
     impl_->retrieval_extractor = make_extractor(map.retrieval.extractor, {}, models_dir);
+    impl_->describe_sent_photo = map.scheme.method == "original";
   }
 }
 
@@ -62,7 +65,8 @@ EncodedQuery QueryEncoder::encode(const cv::Mat& original, const std::string& na
   query.format = auto_image_format(obfuscated);
   query.image = encode_image(obfuscated.image, query.format);
   if (impl_->vocabulary) {
-    query.global_descriptor = vlad_encode(*impl_->vocabulary, impl_->retrieval_extractor->extract(original));
+    const cv::Mat described = impl_->describe_sent_photo ? decode_image(query.image, {}, name) : original;
+    query.global_descriptor = vlad_encode(*impl_->vocabulary, impl_->retrieval_extractor->extract(described));
   }
   return query;
 }

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include "obscura/features/extractor.h"
 #include "obscura/localization/localizer.h"
 #include "obscura/map/map_database.h"
 #include "obscura/obfuscation/obfuscator.h"
+#include "obscura/retrieval/vlad.h"
 #include "obscura/testing/small_maps.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"
@@ -84,6 +86,31 @@ TEST(QueryEncoder, MatchesTheLocalizersOwnQueryPreparation) {
   ASSERT_TRUE(query.global_descriptor.has_value());
   EXPECT_EQ(*query.global_descriptor, *localizer.global_descriptor(photo));
   EXPECT_LT(query.image.size(), photo.total() / 4) << "a bilevel PNG is far smaller than the photo";
+}
+
+// The original scheme: the localizer describes the photo as it is sent (its matched SIFT
+// give the descriptor), so the client describes the sent JPEG too, not the photo.
+TEST(QueryEncoder, DescribesTheSentPhotoForTheOriginalScheme) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  const testing::SmallFountain& scene = testing::small_fountain();
+  const Localizer localizer(scene.map("canny"), {testing::shared_models_dir(), std::nullopt});
+  MapInfo info;
+  info.scheme = resolve_scheme(ObfuscationScheme::parse("original"));
+  info.retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
+  info.client_computes_descriptor = true;
+  const auto vocabulary_blob = MapDatabase::open(scene.map("canny")).get_blob("vlad_vocabulary");
+  ASSERT_TRUE(vocabulary_blob.has_value());
+  const QueryEncoder encoder(info, vocabulary_blob, testing::shared_models_dir(), /*allow_original=*/true);
+  const std::string name = scene.queries[0];
+  const cv::Mat photo = read_image(scene.image(name));
+  const EncodedQuery query = encoder.encode(photo, name, 0);
+  EXPECT_EQ(query.format, ImageFormat::jpg);
+  const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*vocabulary_blob, "test");
+  const auto root_sift = make_extractor(info.retrieval.extractor, {}, testing::shared_models_dir());
+  ASSERT_TRUE(query.global_descriptor.has_value());
+  EXPECT_EQ(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(decode_image(query.image))));
+  EXPECT_NE(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(photo)));
 }
 
 }  // namespace
