@@ -114,7 +114,8 @@ def summarize(out, scenes, schemes, solvers, seeds):
                     table.append(
                         f"| {scene} | {scheme} | {solver} | {seed} | {run['recall'][0]:.3f} / {run['recall'][1]:.3f} | "
                         f"{fmt(fine)} / {fmt(coarse)} | "
-                        f"{fmt(run['median_position'])} ({fmt(position)}) | "
+                        f"{'inf' if run['median_position'] is None else format(run['median_position'], '.3f')} "
+                        f"({fmt(position)}) | "
                         f"{'-' if meets is None else ('met' if meets else 'not met')} |")
     (out / "summary.json").write_text(json.dumps(rows, indent=2) + "\n")
     (out / "summary.md").write_text("\n".join(table) + "\n")

@@ -76,6 +76,13 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
                 fine.orientation_deg, recall_of_most_confident(confidence, 0.8)[0],
                 recall_of_most_confident(confidence, 1.0)[0]);
   }
+  const nlohmann::json timings = stage_timings_json(output);
+  if (!timings.is_null()) {
+    std::string line = "median ms/query by stage:";
+    for (const auto& [stage, ms] : timings["median_ms"].items()) line += fmt::format(" {} {:.0f},", stage, ms.get<double>());
+    line.pop_back();
+    std::printf("%s\n", line.c_str());
+  }
   const nlohmann::json bandwidth = bandwidth_json(output);
   if (!bandwidth.is_null()) {
     std::string line = "bytes/query:";
@@ -134,6 +141,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
   eval->add_option("--thresholds", args->thresholds, "Recall thresholds 'metres,degrees;...'")->capture_default_str();
   eval->add_option("--seed", args->seed, "Seed for obfuscation and retrieval training")->capture_default_str();
   eval->add_option("-j,--jobs", args->jobs, "Images / queries processed in parallel")->capture_default_str();
+  eval->add_option("--threads", args->localize.options.threads,
+                   "Threads each query uses, beside --jobs (the poses are the same for any count)")
+      ->capture_default_str();
   eval->add_option("--shard", args->shard, "Evaluate only shard I/N of the queries (join with `eval merge`)")
       ->capture_default_str();
   eval->add_option("--examples", args->examples, "Queries drawn with their inlier matches in report.html")

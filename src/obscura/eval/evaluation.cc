@@ -340,6 +340,13 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
                      top80[0], confidence.thresholds[0].position_m, confidence.thresholds[0].orientation_deg,
                      recall_of_most_confident(confidence, 1.0)[0])});
   }
+  if (const nlohmann::json timings = stage_timings_json(output); !timings.is_null()) {
+    ReportTable table;
+    table.title = fmt::format("Where a query's time went: median per stage over {} queries", timings["queries"].get<int>());
+    table.header = {"stage", "median (ms)"};
+    for (const auto& [stage, ms] : timings["median_ms"].items()) table.rows.push_back({stage, fmt::format("{:.0f}", ms.get<double>())});
+    input.tables.push_back(std::move(table));
+  }
   write_file_atomic(out_dir / "report.html", render_report_html(input));
 }
 

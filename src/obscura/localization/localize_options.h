@@ -119,6 +119,9 @@ struct LocalizeOptions {
   TrackCheckOptions track_check;
   GuidedOptions guided;
   RefinementOptions refinement;
+  // Threads one query may use (references matched concurrently, extractions side by
+  // side). The result is the same for any count.
+  int threads = 1;
 
   // Throws obscura::Error naming the field path ("rerank.shortlist: expected ...").
   void check() const;

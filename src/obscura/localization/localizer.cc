@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "obscura/features/opencv_extractor.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/localization/candidates.h"
 #include "obscura/localization/e5p1_localization.h"
@@ -14,6 +15,7 @@
 #include "obscura/map/loaded_map.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
+#include "obscura/util/parallel.h"
 #include "obscura/util/stopwatch.h"
 
 namespace obscura {
@@ -147,6 +149,13 @@ size_t Localizer::num_references() const { return impl_->map.references.size(); 
 
 std::optional<Eigen::VectorXf> Localizer::global_descriptor(const cv::Mat& original) const {
   if (impl_->map.retrieval.source != RetrievalSource::kOriginal) return impl_->map.describe(obfuscate_query(original, "query", 0));
+  if (impl_->query_scheme.method == "original") {
+    // The photo as sent, as localize() describes it.
+    QueryInput sent;
+    sent.name = "query";
+    sent.image = original;
+    return impl_->map.describe(obfuscate(*impl_->query_obfuscator, impl_->models_dir, sent).image);
+  }
   return impl_->map.describe(original);
 }
 
@@ -162,14 +171,46 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   LocalizationResult result;
   StageTimings& timings = result.timings;
 
-  const ObfuscatedQuery obfuscated = obfuscate(*impl_->query_obfuscator, impl_->models_dir, query);
+  // The descriptor of the original photo does not depend on the obfuscation: with two
+  // threads it is computed beside obfuscation and extraction. For the original scheme it
+  // is of the photo as sent (what the client describes too, client.cc), and then the
+  // features matched usually give it (RootSIFT is root-normalized SIFT).
+  const bool photo_descriptor = !query.global_descriptor && map.index &&
+                                map.retrieval.source == RetrievalSource::kOriginal && !query.already_obfuscated;
+  const bool describe_sent_photo = photo_descriptor && impl_->query_scheme.method == "original";
+  ObfuscatedQuery obfuscated;
+  Features features;
+  std::optional<Eigen::VectorXf> descriptor;
+  const auto obfuscate_and_extract = [&] {
+    Stopwatch stage;
+    obfuscated = obfuscate(*impl_->query_obfuscator, impl_->models_dir, query);
+    timings.obfuscate_ms = stage.lap_ms();
+    features = map.extractor->extract(obfuscated.image);
+    timings.extract_ms = stage.lap_ms();
+  };
+  const auto describe_photo = [&] {
+    Stopwatch stage;
+    descriptor = map.describe(query.image);
+    timings.descriptor_ms = stage.lap_ms();
+  };
+  if (photo_descriptor && !describe_sent_photo && options.threads > 1) {
+    parallel_for(2, 2, [&](size_t task) { task == 0 ? obfuscate_and_extract() : describe_photo(); });
+  } else {
+    obfuscate_and_extract();
+    if (photo_descriptor && !describe_sent_photo) describe_photo();
+  }
   result.obfuscated_query = obfuscated.image;
-  timings.obfuscate_ms = clock.lap_ms();
+  clock.lap_ms();
+  if (describe_sent_photo) {
+    descriptor = is_root_sift_of(*map.retrieval_extractor, *map.extractor)
+                     ? vlad_encode(*map.vocabulary, root_sift_from_sift(features))
+                     : map.describe(obfuscated.image);
+  } else if (!photo_descriptor) {
+    descriptor = query_descriptor(map, query, obfuscated.image);
+  }
+  timings.descriptor_ms += clock.lap_ms();
 
-  const Features features = map.extractor->extract(obfuscated.image);
-  timings.extract_ms = clock.lap_ms();
-
-  Retrieved retrieved = retrieve_candidates(map, query, obfuscated.image, options);
+  Retrieved retrieved = retrieve_candidates(map, query, descriptor, options);
   timings.retrieve_ms = clock.lap_ms();
   if (retrieved.candidates.empty()) {
     result.reason = retrieved.reason.empty() ? "no reference images to match" : retrieved.reason;
@@ -177,7 +218,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     return result;
   }
 
-  match_candidates(map, features, options.matching.matches_per_pair, &retrieved.candidates);
+  match_candidates(map, features, options.matching.matches_per_pair, options.threads, &retrieved.candidates);
   timings.match_ms = clock.lap_ms();
 
   std::vector<Candidate> candidates =
