@@ -1,4 +1,4 @@
-// obscura localize: one query photo against a map.
+// obscura localize: one query photo, or hloc's list of queries, against a map.
 
 #include <cstdio>
 
@@ -8,21 +8,72 @@
 #include "localize_options.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/pose_file.h"
+#include "obscura/io/query_list.h"
+#include "obscura/localization/batch_localization.h"
 #include "obscura/localization/localization_json.h"
 #include "obscura/localization/localizer.h"
+#include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
+#include "progress.h"
 
 namespace obscura::cli {
 namespace {
 
 struct LocalizeCommandArgs {
   std::string map, image, camera, name;
+  std::string queries, images, out, details, fallback = "none";
   bool already_obfuscated = false;
-  bool json = false;
   uint64_t seed = 0;
+  int jobs = 1;
   LocalizeArgs localize;
 };
+
+// A combination of options that cannot work: exit code 2, like other command-line errors.
+[[noreturn]] void usage_error(const std::string& message) { throw CLI::ValidationError("localize", message); }
+
+void localize_one(const LocalizeCommandArgs& args, const Localizer& localizer, const LocalizeOptions& options,
+                  bool json) {
+  if (args.image.empty() || args.camera.empty()) usage_error("give --image and --camera, or --queries");
+  QueryInput query;
+  query.name = args.name.empty() ? std::filesystem::path(args.image).filename().string() : args.name;
+  query.image = read_image(args.image);
+  query.already_obfuscated = args.already_obfuscated;
+  query.camera = Camera::parse(args.camera);
+  query.seed = args.seed;
+  const LocalizationResult result = localizer.localize(query, options);
+  if (json) {
+    nlohmann::json out = localization_result_to_json(result);
+    out["name"] = query.name;
+    std::printf("%s\n", out.dump(2).c_str());
+  } else if (result.localized) {
+    std::printf("%s\n", format_pose_line({query.name, result.cam_from_world}).c_str());
+  } else {
+    std::fprintf(stderr, "obscura: %s not localized: %s\n", query.name.c_str(), result.reason.c_str());
+  }
+  if (!result.localized) throw ExitWith{3};
+}
+
+void localize_list(const LocalizeCommandArgs& args, const std::vector<ListedQuery>& queries,
+                   const Localizer& localizer, const BatchLocalizationOptions& options, bool quiet) {
+  Progress progress("query", queries.size(), quiet);
+  const std::vector<BatchQueryResult> results =
+      localize_batch(localizer, queries, options, [&](size_t done, size_t total) { progress.report(done, total); });
+  write_batch_poses(args.out, results);
+  if (!args.details.empty()) write_file_atomic(args.details, batch_results_to_json(results).dump(2) + "\n");
+  int localized = 0, fallback = 0;
+  for (const BatchQueryResult& query : results) {
+    localized += query.result.localized;
+    fallback += !query.fallback_reference.empty();
+    if (query.result.localized) continue;
+    std::fprintf(stderr, "obscura: %s not localized: %s%s\n", query.name.c_str(), query.result.reason.c_str(),
+                 query.fallback_reference.empty()
+                     ? ""
+                     : (" (wrote the pose of " + query.fallback_reference + ")").c_str());
+  }
+  std::printf("%zu queries: %d localized, %d with the top reference's pose, %zu without a pose (%s)\n",
+              results.size(), localized, fallback, results.size() - localized - fallback, args.out.c_str());
+}
 
 }  // namespace
 
@@ -30,45 +81,63 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<LocalizeCommandArgs>();
   CLI::App* command = app.add_subcommand(
       "localize",
-      "Localize one query image against a map: obfuscate it with the map's scheme, retrieve, match, estimate the "
-      "pose. Prints `name qw qx qy qz tx ty tz` (world-to-camera) or JSON.\n"
-      "Exit codes: 0 localized, 3 not localized (the reason is printed), 1 error, 2 bad command line.");
+      "Localize a query image against a map: obfuscate it with the map's scheme, retrieve, match, estimate the "
+      "pose. One image (--image, --camera) prints `name qw qx qy qz tx ty tz` (world-to-camera) or JSON; a list "
+      "(--queries, --images, --out) writes every pose to --out in that format, the map loaded once.\n"
+      "Exit codes: 0 localized (a list: every query processed), 3 not localized (the reason is printed), "
+      "1 error, 2 bad command line.");
   command->add_option("--map", args->map, "Map file (obscura map build)")->required();
-  command->add_option("--image", args->image, "Query image")->required();
+  command->add_option("--image", args->image, "Query image");
   command->add_option("--camera", args->camera,
                       "Query intrinsics \"MODEL WIDTH HEIGHT PARAMS...\" (COLMAP models SIMPLE_PINHOLE, PINHOLE, "
-                      "SIMPLE_RADIAL, RADIAL, OPENCV)")
-      ->required();
+                      "SIMPLE_RADIAL, RADIAL, OPENCV)");
   command->add_option("--name", args->name, "Name printed with the pose (default: the image's file name)");
+  command->add_option("--queries", args->queries,
+                      "hloc's query list with intrinsics: one `name MODEL WIDTH HEIGHT PARAMS...` per line");
+  command->add_option("--images", args->images, "Folder the names in --queries are relative to");
+  command->add_option("--out", args->out, "With --queries: the poses file (hloc / visuallocalization.net format)");
+  command->add_option("--json", args->details,
+                      "One image: print JSON (pose, inliers per reference, per-stage timings, reason). With "
+                      "--queries: write that JSON for every query to this file")
+      ->expected(0, 1);
+  command->add_option("-j,--jobs", args->jobs, "With --queries: queries localized in parallel")->capture_default_str();
+  command->add_option("--fallback-pose", args->fallback,
+                      "With --queries: none, or top-reference (write the top retrieved reference's pose for a "
+                      "query that is not localized, as hloc does)")
+      ->capture_default_str();
   command->add_flag("--already-obfuscated", args->already_obfuscated,
                     "The image is already obfuscated with the map's scheme");
   command->add_option("--seed", args->seed, "Seed for obfuscations with random colours")->capture_default_str();
-  command->add_flag("--json", args->json, "Print JSON: pose, inliers per reference, per-stage timings, reason");
   add_localize_options(command, &args->localize);
-  command->callback([args, &global] {
-    const Camera camera = Camera::parse(args->camera);
+  command->callback([command, args, &global] {
     const LocalizeOptions options = localize_options_from(args->localize);
     LocalizerSetup setup;
     setup.models_dir = models_dir(global.models_dir);
-    const Localizer localizer(args->map, setup);
-
-    QueryInput query;
-    query.name = args->name.empty() ? std::filesystem::path(args->image).filename().string() : args->name;
-    query.image = read_image(args->image);
-    query.already_obfuscated = args->already_obfuscated;
-    query.camera = camera;
-    query.seed = args->seed;
-    const LocalizationResult result = localizer.localize(query, options);
-    if (args->json) {
-      nlohmann::json json = localization_result_to_json(result);
-      json["name"] = query.name;
-      std::printf("%s\n", json.dump(2).c_str());
-    } else if (result.localized) {
-      std::printf("%s\n", format_pose_line({query.name, result.cam_from_world}).c_str());
-    } else {
-      std::fprintf(stderr, "obscura: %s not localized: %s\n", query.name.c_str(), result.reason.c_str());
+    if (args->queries.empty()) {
+      for (const char* batch_only : {"--images", "--out", "--fallback-pose"}) {
+        if (command->count(batch_only) > 0) usage_error(std::string(batch_only) + " needs --queries");
+      }
+      const bool json = command->count("--json") > 0;
+      if (json && !args->details.empty()) usage_error("--json FILE needs --queries (one image prints JSON)");
+      localize_one(*args, Localizer(args->map, setup), options, json);
+      return;
     }
-    if (!result.localized) throw ExitWith{3};
+    if (!args->image.empty() || !args->camera.empty()) usage_error("give --image and --camera, or --queries");
+    if (args->images.empty() || args->out.empty()) usage_error("--queries needs --images and --out");
+    if (command->count("--json") > 0 && args->details.empty()) usage_error("--json with --queries needs a FILE");
+    BatchLocalizationOptions batch;
+    batch.images_dir = args->images;
+    batch.localize = options;
+    batch.fallback = parse_fallback_pose(args->fallback, "--fallback-pose");
+    batch.already_obfuscated = args->already_obfuscated;
+    batch.seed = args->seed;
+    batch.jobs = args->jobs;
+    // Everything that can be wrong with the command is found before the map is loaded.
+    const std::vector<ListedQuery> queries = read_query_list_with_intrinsics(args->queries);
+    check_batch_queries(queries, batch);
+    check_output_file(args->out, "--out");
+    if (!args->details.empty()) check_output_file(args->details, "--json");
+    localize_list(*args, queries, Localizer(args->map, setup), batch, global.quiet);
   });
 }
 

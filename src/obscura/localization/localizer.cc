@@ -134,6 +134,12 @@ const ObfuscationScheme& Localizer::map_scheme() const { return impl_->map.schem
 const ObfuscationScheme& Localizer::query_scheme() const { return impl_->query_scheme; }
 size_t Localizer::num_references() const { return impl_->map.references.size(); }
 
+std::optional<Rigid3d> Localizer::reference_pose(const std::string& name) const {
+  const auto it = impl_->map.index_of.find(name);
+  if (it == impl_->map.index_of.end()) return std::nullopt;
+  return impl_->map.references[it->second].cam_from_world;
+}
+
 std::optional<Eigen::VectorXf> Localizer::global_descriptor(const cv::Mat& original) const {
   if (impl_->map.retrieval.source != RetrievalSource::kOriginal) return impl_->map.describe(obfuscate_query(original, "query", 0));
   return impl_->map.describe(original);

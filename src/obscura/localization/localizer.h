@@ -38,6 +38,8 @@ class Localizer {
   const ObfuscationScheme& map_scheme() const;
   const ObfuscationScheme& query_scheme() const;
   size_t num_references() const;
+  // The pose of reference `name`; nothing when the map has no such reference.
+  std::optional<Rigid3d> reference_pose(const std::string& name) const;
   // The global descriptor of a query photo as the map's retrieval expects it (what a
   // client computes locally); nothing for maps that retrieve without descriptors.
   std::optional<Eigen::VectorXf> global_descriptor(const cv::Mat& original) const;
