@@ -26,7 +26,7 @@ packages=(
   libfmt-dev libspdlog-dev libpng-dev libjpeg-dev libzstd-dev libfaiss-dev libhdf5-dev
   libtesseract-dev tesseract-ocr-eng fonts-dejavu-core fonts-dejavu-extra wbritish chromium
   colmap darknet
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv python3-h5py
 )
 # Only for the fuzz targets (fuzz/, built by scripts/fuzz.sh with -DOBSCURA_FUZZ=ON); the
 # libFuzzer runtime clang links with -fsanitize=fuzzer comes in libclang-rt-14-dev.

@@ -24,6 +24,7 @@ struct EvalArgs {
   int jobs = 1;
   int examples = 3;
   LocalizeArgs localize;
+  ImportArgs imports;
 };
 
 void print_table(const EvaluationOutput& output, const std::string& out) {
@@ -117,9 +118,11 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
   eval->add_option("--query-obfuscation", args->query_obfuscation,
                    "Query obfuscation when it differs from the map's (asymmetric setups)");
   eval->add_option("--query-set", args->query_settings, "Query obfuscation parameter key=value");
-  eval->add_option("--features", args->features, "Local features")->capture_default_str();
+  eval->add_option("--features", args->features, "Local features (an extractor, or hloc:FEATURES.h5 for map and queries)")
+      ->capture_default_str();
   eval->add_option("--feature-set", args->feature_settings, "Extractor option key=value");
-  eval->add_option("--retrieval", args->retrieval, "vlad or none")->capture_default_str();
+  eval->add_option("--retrieval", args->retrieval, "vlad, none, or hloc:GLOBAL.h5 (imported global descriptors)")
+      ->capture_default_str();
   eval->add_option("--retrieval-source", args->retrieval_source, "original or obfuscated")->capture_default_str();
   eval->add_option("--retrieval-features", args->retrieval_features, "Local features VLAD aggregates")
       ->capture_default_str();
@@ -133,6 +136,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   eval->add_option("--out", args->out, "Output folder (required)");
   add_localize_options(eval, &args->localize);
+  add_import_options(eval, &args->imports);
 
   auto merge_out = std::make_shared<std::string>();
   auto merge_inputs = std::make_shared<std::vector<std::string>>();
@@ -169,6 +173,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
     options.retrieval = retrieval_config_from_options(args->retrieval, args->retrieval_source,
                                                       args->retrieval_features, args->retrieval_settings);
     options.localize = localize_options_from(args->localize);
+    options.imports = query_imports_from(args->features, args->retrieval, args->imports);
     options.thresholds = args->thresholds;
     options.seed = args->seed;
     options.jobs = args->jobs;

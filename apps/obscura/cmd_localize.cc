@@ -16,24 +16,26 @@
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
 #include "progress.h"
+#include "scheme_options.h"
 
 namespace obscura::cli {
 namespace {
 
 struct LocalizeCommandArgs {
   std::string map, image, camera, name;
-  std::string queries, images, out, details, fallback = "none";
+  std::string queries, images, out, details, fallback = "none", features, retrieval;
   bool already_obfuscated = false;
   uint64_t seed = 0;
   int jobs = 1;
   LocalizeArgs localize;
+  ImportArgs imports;
 };
 
 // A combination of options that cannot work: exit code 2, like other command-line errors.
 [[noreturn]] void usage_error(const std::string& message) { throw CLI::ValidationError("localize", message); }
 
-void localize_one(const LocalizeCommandArgs& args, const Localizer& localizer, const LocalizeOptions& options,
-                  bool json) {
+void localize_one(const LocalizeCommandArgs& args, const Localizer& localizer, const QueryImportFiles& files,
+                  const LocalizeOptions& options, bool json) {
   if (args.image.empty() || args.camera.empty()) usage_error("give --image and --camera, or --queries");
   QueryInput query;
   query.name = args.name.empty() ? std::filesystem::path(args.image).filename().string() : args.name;
@@ -41,6 +43,7 @@ void localize_one(const LocalizeCommandArgs& args, const Localizer& localizer, c
   query.already_obfuscated = args.already_obfuscated;
   query.camera = Camera::parse(args.camera);
   query.seed = args.seed;
+  QueryImports(files, localizer).add_to(&query, options);
   const LocalizationResult result = localizer.localize(query, options);
   if (json) {
     nlohmann::json out = localization_result_to_json(result);
@@ -105,12 +108,25 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
                       "With --queries: none, or top-reference (write the top retrieved reference's pose for a "
                       "query that is not localized, as hloc does)")
       ->capture_default_str();
+  command->add_option("--features", args->features,
+                      "hloc:FEATURES.h5: the queries' features from that file (by query name), for a map built with "
+                      "imported features of the same kind");
+  command->add_option("--retrieval", args->retrieval,
+                      "hloc:GLOBAL.h5: shortlist each query's references by these global descriptors instead of "
+                      "the map's retrieval");
+  add_import_options(command, &args->imports);
   command->add_flag("--already-obfuscated", args->already_obfuscated,
                     "The image is already obfuscated with the map's scheme");
   command->add_option("--seed", args->seed, "Seed for obfuscations with random colours")->capture_default_str();
   add_localize_options(command, &args->localize);
   command->callback([command, args, &global] {
     const LocalizeOptions options = localize_options_from(args->localize);
+    for (const auto& [value, name] : {std::pair{&args->features, "--features"}, {&args->retrieval, "--retrieval"}}) {
+      if (!value->empty() && value->rfind("hloc:", 0) != 0) {
+        usage_error(std::string(name) + " takes hloc:FILE here (the map decides its extractor and retrieval)");
+      }
+    }
+    const QueryImportFiles imports = query_imports_from(args->features, args->retrieval, args->imports);
     LocalizerSetup setup;
     setup.models_dir = models_dir(global.models_dir);
     if (args->queries.empty()) {
@@ -119,7 +135,7 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
       }
       const bool json = command->count("--json") > 0;
       if (json && !args->details.empty()) usage_error("--json FILE needs --queries (one image prints JSON)");
-      localize_one(*args, Localizer(args->map, setup), options, json);
+      localize_one(*args, Localizer(args->map, setup), imports, options, json);
       return;
     }
     if (!args->image.empty() || !args->camera.empty()) usage_error("give --image and --camera, or --queries");
@@ -132,6 +148,7 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
     batch.already_obfuscated = args->already_obfuscated;
     batch.seed = args->seed;
     batch.jobs = args->jobs;
+    batch.imports = imports;
     // Everything that can be wrong with the command is found before the map is loaded.
     const std::vector<ListedQuery> queries = read_query_list_with_intrinsics(args->queries);
     check_batch_queries(queries, batch);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "obscura/map/hloc_export.h"
 #include "obscura/map/map_builder.h"
 #include "obscura/map/map_database.h"
 #include "obscura/util/resources.h"
@@ -75,10 +76,15 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
   build->add_option("--obfuscation", args->obfuscation, "Obfuscation method (see obscura obfuscate --list)")
       ->capture_default_str();
   build->add_option("--set", args->settings, "Obfuscation parameter key=value (repeatable)");
-  build->add_option("--features", args->features, "Local features: sift, rootsift, akaze, orb, xfeat")
+  build->add_option("--features", args->features,
+                    "Local features: sift, rootsift, akaze, orb, xfeat, or hloc:FEATURES.h5 (imported, by image name; "
+                    "computed on the images as --obfuscation makes them)")
       ->capture_default_str();
   build->add_option("--feature-set", args->feature_settings, "Extractor option key=value (repeatable)");
-  build->add_option("--retrieval", args->retrieval, "Global descriptors: vlad or none")->capture_default_str();
+  build->add_option("--retrieval", args->retrieval,
+                    "Global descriptors: vlad, none, or hloc:GLOBAL.h5 (none in the map: queries are shortlisted "
+                    "from that file, given again to localize / eval)")
+      ->capture_default_str();
   build->add_option("--retrieval-source", args->retrieval_source,
                     "Images retrieval describes: original (client side, as in the paper) or obfuscated")
       ->capture_default_str();
@@ -137,6 +143,25 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
     std::vector<std::filesystem::path> shards(merge_inputs->begin(), merge_inputs->end());
     const MapBuildSummary summary = merge_map_shards(shards, *merge_out);
     std::printf("map %s: %d references from %zu shards\n", merge_out->c_str(), summary.references, shards.size());
+  });
+
+  auto export_map = std::make_shared<std::string>();
+  auto export_dir = std::make_shared<std::string>();
+  auto export_options = std::make_shared<HlocExportOptions>();
+  CLI::App* export_h5 = map->add_subcommand(
+      "export-h5",
+      "Write the map's references for hloc: DIR/features.h5 (descriptors L2-normalised, scales, oris, keypoint "
+      "uncertainty), DIR/pairs.txt (each reference's retrieval shortlist) and DIR/matches.h5 (those pairs matched)");
+  export_h5->add_option("map", *export_map, "Map file")->required();
+  export_h5->add_option("dir", *export_dir, "Output folder")->required();
+  export_h5->add_option("--pairs-per-reference", export_options->pairs_per_reference,
+                        "Shortlist length per reference")
+      ->capture_default_str();
+  export_h5->callback([export_map, export_dir, export_options, &global] {
+    const HlocExportSummary summary =
+        export_map_for_hloc(*export_map, *export_dir, *export_options, models_dir(global.models_dir));
+    std::printf("%s: features.h5 (%d images), pairs.txt (%d pairs), matches.h5 (%d pairs matched)\n",
+                export_dir->c_str(), summary.images, summary.pairs, summary.matched);
   });
 
   add_map_sfm_commands(map, global);

@@ -1,5 +1,6 @@
 #include "scheme_options.h"
 
+#include "obscura/retrieval/imported_retrieval.h"
 #include "obscura/util/error.h"
 #include "obscura/util/params.h"
 
@@ -14,20 +15,42 @@ ObfuscationScheme scheme_from_options(const std::string& name, const std::vector
 }
 
 FeatureConfig feature_config_from_options(const std::string& name, const std::vector<std::string>& settings) {
-  FeatureConfig config;
-  config.extractor = name;
-  config.params = Params::parse(settings, "--feature-set");
-  return config;
+  return FeatureConfig::parse(name, Params::parse(settings, "--feature-set"));
 }
 
 RetrievalConfig retrieval_config_from_options(const std::string& method, const std::string& source,
                                               const std::string& extractor, const std::vector<std::string>& settings) {
   RetrievalConfig config;
-  config.method = parse_retrieval_method(method, "--retrieval");
+  // Imported global descriptors shortlist each query's references (QueryImportFiles), so
+  // the map itself retrieves nothing.
+  config.method = imported_retrieval_file(method) ? RetrievalMethod::kNone : parse_retrieval_method(method, "--retrieval");
   config.source = parse_retrieval_source(source, "--retrieval-source");
   config.extractor = extractor;
   config.params = Params::parse(settings, "--retrieval-set");
   return config;
+}
+
+}  // namespace obscura::cli
+
+namespace obscura::cli {
+
+void add_import_options(CLI::App* command, ImportArgs* args) {
+  command->add_option("--matches", args->matches,
+                      "hloc matches.h5 of the queries with their references (LightGlue, ...), used instead of "
+                      "matching descriptors; needs --features hloc:FILE and --pairs");
+  command->add_option("--pairs", args->pairs,
+                      "hloc pairs file (`query reference` per line): each query's references, matched instead of "
+                      "the map's retrieval");
+}
+
+QueryImportFiles query_imports_from(const std::string& features, const std::string& retrieval, const ImportArgs& args) {
+  QueryImportFiles files;
+  if (const auto file = imported_features_file(features)) files.features = *file;
+  if (const auto file = imported_retrieval_file(retrieval)) files.global_descriptors = *file;
+  files.matches = args.matches;
+  files.pairs = args.pairs;
+  files.check();
+  return files;
 }
 
 }  // namespace obscura::cli

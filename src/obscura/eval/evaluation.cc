@@ -8,7 +8,6 @@
 #include "obscura/eval/bandwidth.h"
 #include "obscura/eval/retrieval_accuracy.h"
 #include "obscura/features/draw_matches.h"
-#include "obscura/features/extractor.h"
 #include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
@@ -117,6 +116,7 @@ std::string EvaluationProtocol::to_string() const {
 
 void EvaluationOptions::check() const {
   if (jobs < 1) fail("--jobs must be at least 1");
+  imports.check();
   parse_thresholds(thresholds);
   localize.check();
 }
@@ -135,6 +135,10 @@ nlohmann::json EvaluationOptions::to_json() const {
   if (!shard.whole()) json["shard"] = shard.to_string();
   if (!map_model_dir.empty()) json["map_model"] = map_model_dir.string();
   if (!map_path.empty()) json["map"] = map_path.string();
+  for (const auto& [key, file] : {std::pair{"features", &imports.features}, {"matches", &imports.matches},
+                                  {"pairs", &imports.pairs}, {"global_descriptors", &imports.global_descriptors}}) {
+    if (!file->empty()) json["imported"][key] = file->string();
+  }
   return json;
 }
 
@@ -197,10 +201,7 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
                       metadata.features == options.features.to_json() &&
                       metadata.retrieval == options.retrieval.to_json() && metadata.seed == options.seed &&
                       existing.count_references() == expected_references &&
-                      map_references_match(
-                          existing, map_model,
-                          make_extractor(options.features.extractor, options.features.params, options.models_dir)
-                              ->signature());
+                      map_references_match(existing, map_model, feature_signature(options.features, options.models_dir));
     if (!same && shared_map) {
       fail("{}: this map was built with other settings (obfuscation, features, retrieval, seed, reference "
            "poses or the set of references) than this evaluation; give another --map or remove it",
@@ -214,6 +215,8 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
   setup.models_dir = options.models_dir;
   setup.query_obfuscation = options.query_obfuscation;
   const Localizer localizer(map_path, setup);
+  const QueryImports imports(options.imports, localizer);
+  for (const std::string& name : selected) imports.check_query(name);
   // The map's references with their true poses, to judge retrieval by camera centres.
   std::vector<PosedName> posed_references;
   for (const std::string& name : map_names) {
@@ -240,6 +243,7 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     if (leave_one_out) query.exclude_reference = image.name;
     LocalizeOptions localize = options.localize;
     localize.ransac.seed = image_seed(options.localize.ransac.seed, image.name);
+    imports.add_to(&query, localize);
     results[i] = localizer.localize(query, localize);
     const LocalizationResult& result = results[i];
 

@@ -7,6 +7,7 @@
 #include "obscura/eval/evaluation_output.h"
 #include "obscura/eval/report.h"
 #include "obscura/localization/localizer.h"
+#include "obscura/localization/query_imports.h"
 #include "obscura/map/map_builder.h"
 #include "obscura/map/map_config.h"
 #include "obscura/obfuscation/scheme.h"
@@ -45,6 +46,9 @@ struct EvaluationOptions {
   FeatureConfig features;
   RetrievalConfig retrieval;
   LocalizeOptions localize;
+  // The queries' hloc features, matches, pairs or global descriptors (with features
+  // "hloc:FILE", usually the file the map's come from).
+  QueryImportFiles imports;
   std::string thresholds = "0.05,1;0.25,2;1,5";
   uint64_t seed = 0;
   int jobs = 1;

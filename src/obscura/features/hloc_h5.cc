@@ -140,6 +140,17 @@ void write_dataset(hid_t file, const std::string& path, hid_t file_type, hid_t m
   }
 }
 
+// A scalar double attribute `name` on the object at `path`.
+void write_double_attribute(hid_t file, const std::string& path, const char* name, double value,
+                            const fs::path& where) {
+  Handle object(H5Oopen(file, path.c_str(), H5P_DEFAULT), H5Oclose);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(H5Acreate2(object.get(), name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!object.valid() || !attribute.valid() || H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, &value) < 0) {
+    fail("{}: cannot write attribute {} of /{}", where.string(), name, path);
+  }
+}
+
 // Writes an HDF5 file through `fill` so that `file` is replaced only once complete.
 template <typename Fill>
 void write_h5_atomic(const fs::path& file, Fill fill) {
@@ -225,12 +236,16 @@ Features read_hloc_features(const fs::path& file, const std::string& image_name,
     features.keypoints[i].y = xy[2 * i + 1] + 0.5f;
   }
 
-  if (H5Lexists(group.get(), "scores", H5P_DEFAULT) > 0) {
-    const std::vector<float> scores = read_floats(group.get(), "scores", where + "/scores", info);
+  // hloc's extractors write "scores"; LightGlue-era exporters "keypoint_scores".
+  for (const char* scores_name : {"scores", "keypoint_scores"}) {
+    if (H5Lexists(group.get(), scores_name, H5P_DEFAULT) <= 0) continue;
+    const std::string swhere = where + "/" + scores_name;
+    const std::vector<float> scores = read_floats(group.get(), scores_name, swhere, info);
     if (info.dims.size() != 1 || info.dims[0] != n) {
-      fail("{}/scores: shape {}, expected ({},)", where, shape_string(info.dims), n);
+      fail("{}: shape {}, expected ({},)", swhere, shape_string(info.dims), n);
     }
     for (size_t i = 0; i < n; ++i) features.keypoints[i].score = scores[i];
+    break;
   }
 
   if (H5Lexists(group.get(), "descriptors", H5P_DEFAULT) > 0) {
@@ -270,7 +285,8 @@ Features read_hloc_features(const fs::path& file, const std::string& image_name,
   return features;
 }
 
-void write_hloc_features(const fs::path& file, const std::map<std::string, Features>& features) {
+void write_hloc_features(const fs::path& file, const std::map<std::string, Features>& features,
+                         const HlocFeatureWriteOptions& options) {
   for (const auto& [name, f] : features) f.check(file.string() + ":/" + name);
   write_h5_atomic(file, [&](hid_t h5, const fs::path& where) {
     for (const auto& [name, f] : features) {
@@ -283,8 +299,28 @@ void write_hloc_features(const fs::path& file, const std::map<std::string, Featu
       }
       write_dataset(h5, name + "/keypoints", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {n, 2}, xy.data(), where);
       write_dataset(h5, name + "/scores", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {n}, scores.data(), where);
+      if (const auto it = options.uncertainty.find(name); it != options.uncertainty.end()) {
+        write_double_attribute(h5, name + "/keypoints", "uncertainty", it->second, where);
+      }
+      if (options.keypoint_geometry) {
+        std::vector<float> scales(n), oris(n);
+        for (size_t i = 0; i < n; ++i) {
+          scales[i] = f.keypoints[i].scale;
+          oris[i] = f.keypoints[i].orientation;
+        }
+        write_dataset(h5, name + "/scales", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {n}, scales.data(), where);
+        write_dataset(h5, name + "/oris", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {n}, oris.data(), where);
+      }
       if (f.descriptors.cols > 0) {
-        const cv::Mat columns = n > 0 ? cv::Mat(f.descriptors.t()) : cv::Mat();  // D×N
+        cv::Mat rows = f.descriptors;
+        if (options.normalize_descriptors && !f.binary() && n > 0) {
+          rows = f.descriptors.clone();
+          for (int i = 0; i < rows.rows; ++i) {
+            const double norm = cv::norm(rows.row(i));
+            if (norm > 0) rows.row(i) /= norm;
+          }
+        }
+        const cv::Mat columns = n > 0 ? cv::Mat(rows.t()) : cv::Mat();  // D×N
         const hsize_t dim = static_cast<hsize_t>(f.descriptors.cols);
         if (f.binary()) {
           write_dataset(h5, name + "/descriptors", H5T_STD_U8LE, H5T_NATIVE_UCHAR, {dim, n},
@@ -310,6 +346,17 @@ std::string hloc_pair_name(const std::string& name0, const std::string& name1,
 std::vector<Match> read_hloc_matches(const fs::path& file, const std::string& name0,
                                      const std::string& name1, std::optional<size_t> num_keypoints0,
                                      std::optional<size_t> num_keypoints1) {
+  std::optional<std::vector<Match>> matches = find_hloc_matches(file, name0, name1, num_keypoints0, num_keypoints1);
+  if (!matches) {
+    fail("{}: no matches for pair ({}, {}) (looked for groups {} and {}, either order)", file.string(), name0, name1,
+         hloc_pair_name(name0, name1), hloc_pair_name(name0, name1, HlocPairNaming::kUnderscore));
+  }
+  return std::move(*matches);
+}
+
+std::optional<std::vector<Match>> find_hloc_matches(const fs::path& file, const std::string& name0,
+                                                    const std::string& name1, std::optional<size_t> num_keypoints0,
+                                                    std::optional<size_t> num_keypoints1) {
   auto lock = lock_hdf5();
   const Handle handle = open_for_reading(file);
   // hloc's own lookup order: nested, nested reversed, old, old reversed.
@@ -327,11 +374,7 @@ std::vector<Match> read_hloc_matches(const fs::path& file, const std::string& na
       break;
     }
   }
-  if (pair.empty()) {
-    fail("{}: no matches for pair ({}, {}) (looked for groups {} and {}, either order)",
-         file.string(), name0, name1, hloc_pair_name(name0, name1),
-         hloc_pair_name(name0, name1, HlocPairNaming::kUnderscore));
-  }
+  if (pair.empty()) return std::nullopt;
   const std::string where = file.string() + ":/" + pair;
   const Handle group(H5Gopen2(handle.get(), pair.c_str(), H5P_DEFAULT), H5Gclose);
   if (!group.valid()) fail("{}: not a group", where);

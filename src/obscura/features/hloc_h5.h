@@ -22,7 +22,7 @@ namespace obscura {
 // (a '/' in the name nests groups), holding
 //   keypoints    N×2 float   pixel coordinates with the top-left pixel centre at (0, 0)
 //   descriptors  D×N float   (uint8 for binary descriptors, an Obscura extension)
-//   scores       N   float   (optional)
+//   scores       N   float   (optional; "keypoint_scores" is read too)
 //   image_size   2   integer (width, height; optional)
 // Obscura's keypoints use COLMAP's convention (top-left pixel centre at (0.5, 0.5)), as
 // hloc itself does when it adds 0.5 on import into COLMAP: importing adds 0.5, exporting
@@ -46,10 +46,24 @@ std::vector<std::string> list_hloc_features(const std::filesystem::path& file);
 Features read_hloc_features(const std::filesystem::path& file, const std::string& image_name,
                             const std::string& extractor_name = "hloc");
 
+// What an export for hloc adds to the plain layout.
+struct HlocFeatureWriteOptions {
+  // L2-normalise float descriptors: hloc's matchers (NN-ratio, NN-mutual) compare
+  // descriptors by dot product and assume unit vectors, which SIFT's are not.
+  bool normalize_descriptors = false;
+  // Also "scales" (Keypoint::scale, the described neighbourhood's diameter in pixels) and
+  // "oris" (radians), as hloc's SIFT writes them.
+  bool keypoint_geometry = false;
+  // Per image: the "uncertainty" attribute of "keypoints" (detection noise in the image's
+  // own pixels, hloc's 1 px times the extractor's downscaling). Images not listed get none.
+  std::map<std::string, double> uncertainty;
+};
+
 // Writes one group per entry (atomically: the old file stays until the new one is
 // complete).
 void write_hloc_features(const std::filesystem::path& file,
-                         const std::map<std::string, Features>& features);
+                         const std::map<std::string, Features>& features,
+                         const HlocFeatureWriteOptions& options = {});
 
 enum class HlocPairNaming { kNested, kUnderscore };
 
@@ -65,6 +79,13 @@ std::vector<Match> read_hloc_matches(const std::filesystem::path& file, const st
                                      const std::string& name1,
                                      std::optional<size_t> num_keypoints0 = std::nullopt,
                                      std::optional<size_t> num_keypoints1 = std::nullopt);
+
+// The same, or nothing when the file holds no group for the pair in any naming or order
+// (hloc's matcher skips pairs; such a pair is "not matched").
+std::optional<std::vector<Match>> find_hloc_matches(const std::filesystem::path& file, const std::string& name0,
+                                                    const std::string& name1,
+                                                    std::optional<size_t> num_keypoints0 = std::nullopt,
+                                                    std::optional<size_t> num_keypoints1 = std::nullopt);
 
 // The pair group name hloc uses.
 std::string hloc_pair_name(const std::string& name0, const std::string& name1,

@@ -13,8 +13,8 @@ namespace obscura {
 namespace fs = std::filesystem;
 namespace {
 
-LocalizationResult localize_listed(const Localizer& localizer, const ListedQuery& listed,
-                                   const BatchLocalizationOptions& options) {
+LocalizationResult localize_listed(const Localizer& localizer, const QueryImports& imports,
+                                   const ListedQuery& listed, const BatchLocalizationOptions& options) {
   QueryInput query;
   query.name = listed.name;
   query.camera = listed.camera;
@@ -25,6 +25,7 @@ LocalizationResult localize_listed(const Localizer& localizer, const ListedQuery
   // One query's unreadable image or wrong intrinsics must not stop the others.
   try {
     query.image = read_image(options.images_dir / listed.name);
+    imports.add_to(&query, localize);
     LocalizationResult result = localizer.localize(query, localize);
     result.obfuscated_query.release();
     return result;
@@ -45,6 +46,7 @@ FallbackPose parse_fallback_pose(const std::string& name, const std::string& fie
 
 void BatchLocalizationOptions::check() const {
   if (jobs < 1) fail("jobs: expected at least 1, got {}", jobs);
+  imports.check();
   if (!fs::is_directory(images_dir)) fail("images_dir: {} is not a folder of query images", images_dir.string());
   localize.check();
 }
@@ -61,6 +63,8 @@ void check_batch_queries(const std::vector<ListedQuery>& queries, const BatchLoc
 std::vector<BatchQueryResult> localize_batch(const Localizer& localizer, const std::vector<ListedQuery>& queries,
                                              const BatchLocalizationOptions& options, const BatchProgress& progress) {
   check_batch_queries(queries, options);
+  const QueryImports imports(options.imports, localizer);
+  for (const ListedQuery& query : queries) imports.check_query(query.name);
   std::vector<BatchQueryResult> results(queries.size());
   std::mutex progress_mutex;
   size_t done = 0;
@@ -68,7 +72,7 @@ std::vector<BatchQueryResult> localize_batch(const Localizer& localizer, const s
   parallel_for(queries.size(), options.jobs, [&](size_t i) {
     BatchQueryResult& out = results[i];
     out.name = queries[i].name;
-    out.result = localize_listed(localizer, queries[i], options);
+    out.result = localize_listed(localizer, imports, queries[i], options);
     if (out.result.localized) {
       out.written_pose = out.result.cam_from_world;
     } else if (options.fallback == FallbackPose::kTopReference && !out.result.retrieved.empty()) {

@@ -11,6 +11,7 @@
 #include "obscura/localization/localization_result.h"
 #include "obscura/localization/localize_options.h"
 #include "obscura/localization/localizer.h"
+#include "obscura/localization/query_imports.h"
 
 namespace obscura {
 
@@ -27,6 +28,7 @@ struct BatchLocalizationOptions {
   bool already_obfuscated = false;   // the images are already obfuscated with the map's scheme
   uint64_t seed = 0;                 // obfuscations with random colours
   int jobs = 1;
+  QueryImportFiles imports;          // hloc features, matches, pairs, retrieval of the queries
 
   void check() const;
 };
@@ -48,7 +50,9 @@ using BatchProgress = std::function<void(size_t done, size_t total)>;
 void check_batch_queries(const std::vector<ListedQuery>& queries, const BatchLocalizationOptions& options);
 
 // Localizes every listed query with one loaded map, `jobs` at a time; results in list
-// order. check_batch_queries() runs first, so a missing image stops it before any work.
+// order. check_batch_queries() runs first, and the imports are checked against the map
+// (a query without imported features, features of another kind than the map's), so bad
+// input stops it before any query is localized.
 std::vector<BatchQueryResult> localize_batch(const Localizer& localizer, const std::vector<ListedQuery>& queries,
                                              const BatchLocalizationOptions& options,
                                              const BatchProgress& progress = {});

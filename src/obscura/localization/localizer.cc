@@ -7,6 +7,7 @@
 #include "obscura/io/image_codec.h"
 #include "obscura/localization/candidates.h"
 #include "obscura/localization/e5p1_localization.h"
+#include "obscura/localization/imported_candidates.h"
 #include "obscura/localization/lt_localization.h"
 #include "obscura/localization/segment_refinement.h"
 #include "obscura/map/loaded_map.h"
@@ -134,6 +135,14 @@ const ObfuscationScheme& Localizer::map_scheme() const { return impl_->map.schem
 const ObfuscationScheme& Localizer::query_scheme() const { return impl_->query_scheme; }
 size_t Localizer::num_references() const { return impl_->map.references.size(); }
 
+const std::string& Localizer::feature_signature() const { return impl_->map.feature_signature; }
+
+std::vector<std::string> Localizer::reference_image_names() const {
+  std::vector<std::string> names;
+  for (const LoadedReference& reference : impl_->map.references) names.push_back(reference.name);
+  return names;
+}
+
 std::optional<Rigid3d> Localizer::reference_pose(const std::string& name) const {
   const auto it = impl_->map.index_of.find(name);
   if (it == impl_->map.index_of.end()) return std::nullopt;
@@ -161,10 +170,11 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   result.obfuscated_query = obfuscated.image;
   timings.obfuscate_ms = clock.lap_ms();
 
-  const Features features = map.extractor->extract(obfuscated.image);
+  const Features features = query_features(map, query, obfuscated.image);
   timings.extract_ms = clock.lap_ms();
 
-  Retrieved retrieved = retrieve_candidates(map, query, obfuscated.image, options);
+  Retrieved retrieved = query.shortlist ? shortlisted_candidates(map, query, options)
+                                        : retrieve_candidates(map, query, obfuscated.image, options);
   timings.retrieve_ms = clock.lap_ms();
   if (retrieved.candidates.empty()) {
     result.reason = retrieved.reason.empty() ? "no reference images to match" : retrieved.reason;
@@ -172,7 +182,12 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     return result;
   }
 
-  match_candidates(map, features, options.matching.matches_per_pair, &retrieved.candidates);
+  if (query.matches) {
+    assign_imported_matches(map, features, query.name, *query.matches, options.matching.matches_per_pair,
+                            &retrieved.candidates);
+  } else {
+    match_candidates(map, features, options.matching.matches_per_pair, &retrieved.candidates);
+  }
   timings.match_ms = clock.lap_ms();
 
   std::vector<Candidate> candidates =

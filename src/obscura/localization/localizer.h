@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -38,6 +39,10 @@ class Localizer {
   const ObfuscationScheme& map_scheme() const;
   const ObfuscationScheme& query_scheme() const;
   size_t num_references() const;
+  // What the map's features were stored with (ImportedFeatures::signature() for imported
+  // ones); a query's imported features must carry the same.
+  const std::string& feature_signature() const;
+  std::vector<std::string> reference_image_names() const;
   // The pose of reference `name`; nothing when the map has no such reference.
   std::optional<Rigid3d> reference_pose(const std::string& name) const;
   // The global descriptor of a query photo as the map's retrieval expects it (what a

@@ -16,16 +16,22 @@ LoadedMap::LoadedMap(const std::filesystem::path& map_path, const std::filesyste
   scheme = ObfuscationScheme::from_json(metadata.obfuscation);
 
   const FeatureConfig features = FeatureConfig::from_json(metadata.features);
-  extractor = make_extractor(features.extractor, features.params, models_dir);
-  matcher = MatcherOptions::for_extractor(extractor->name());
-  const std::string signature = extractor->signature();
+  const bool imported = features.imported_file().has_value();
+  if (!imported) {
+    extractor = make_extractor(features.extractor, features.params, models_dir);
+    feature_signature = extractor->signature();
+  }
+  matcher = MatcherOptions::for_extractor(features.extractor);
   for (MapReference& stored : map.read_references(/*with_images=*/false)) {
+    const std::string context = map_path.string() + ": reference " + stored.name;
+    // Imported features are checked against the first reference's signature: the map
+    // needs no access to the file they came from.
+    if (feature_signature.empty()) feature_signature = features_signature(stored.features, context);
     LoadedReference reference;
     reference.name = stored.name;
     reference.camera = stored.camera;
     reference.cam_from_world = stored.cam_from_world;
-    reference.features =
-        deserialize_features(stored.features, map_path.string() + ": reference " + stored.name, signature);
+    reference.features = deserialize_features(stored.features, context, feature_signature);
     reference.labels = std::move(stored.labels);
     index_of[reference.name] = static_cast<int>(references.size());
     references.push_back(std::move(reference));

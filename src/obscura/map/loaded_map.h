@@ -41,7 +41,10 @@ struct LoadedMap {
 
   MapMetadata metadata;
   ObfuscationScheme scheme;
+  // Null when the map's features were imported (FeatureConfig::imported_file()): a
+  // query then brings its own (QueryInput::features).
   std::unique_ptr<FeatureExtractor> extractor;
+  std::string feature_signature;  // what the references' features were stored with
   MatcherOptions matcher;
   std::vector<LoadedReference> references;
   std::map<std::string, int> index_of;  // reference name -> position in `references`

@@ -8,6 +8,7 @@
 
 #include "obscura/features/extractor.h"
 #include "obscura/features/feature_cache.h"
+#include "obscura/features/imported_features.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
 #include "obscura/io/label_map_codec.h"
@@ -127,7 +128,16 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
   }
 
   const auto obfuscator = make_obfuscator(scheme, options.models_dir);
-  const auto extractor = make_extractor(options.features.extractor, options.features.params, options.models_dir);
+  const std::optional<std::filesystem::path> imported_file = options.features.imported_file();
+  const std::optional<ImportedFeatures> imported =
+      imported_file ? std::optional<ImportedFeatures>(std::in_place, *imported_file) : std::nullopt;
+  const auto extractor =
+      imported ? nullptr : make_extractor(options.features.extractor, options.features.params, options.models_dir);
+  if (imported) {
+    for (const ColmapImage* image : selected) {
+      if (!imported->has(image->name)) fail("{}: no features for reference image {}", imported_file->string(), image->name);
+    }
+  }
   const bool train_retrieval = options.retrieval.method == RetrievalMethod::kVlad;
   const auto retrieval_extractor =
       train_retrieval ? make_extractor(options.retrieval.extractor, {}, options.models_dir) : nullptr;
@@ -177,7 +187,9 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
     reference.image = encode_image(obfuscated.image, format);
     // Features come from what the server stores, so a lossy encoding is accounted for.
     const cv::Mat stored = decode_image(reference.image, {}, image.name);
-    reference.features = serialize_features(extractor->extract(stored), extractor->signature());
+    reference.features =
+        imported ? serialize_features(imported->of(image.name, cv::Size(camera.width, camera.height)), imported->signature())
+                 : serialize_features(extractor->extract(stored), extractor->signature());
     if (!obfuscated.labels.empty()) reference.labels = encode_label_map(obfuscated.labels);
     std::string staged;
     if (train_retrieval) {

@@ -1,5 +1,7 @@
 #include "obscura/map/map_config.h"
 
+#include "obscura/features/extractor.h"
+#include "obscura/features/imported_features.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
@@ -29,6 +31,31 @@ std::string string_field(const nlohmann::json& json, const char* key, const char
 }
 
 }  // namespace
+
+FeatureConfig FeatureConfig::parse(const std::string& features, const Params& params) {
+  FeatureConfig config;
+  config.params = params;
+  if (const auto file = imported_features_file(features)) {
+    if (!params.values().empty()) fail("--features hloc:FILE: imported features take no extractor settings");
+    config.extractor = "hloc";
+    config.params.set("file", std::filesystem::absolute(*file).lexically_normal().string());
+  } else {
+    config.extractor = features;
+  }
+  return config;
+}
+
+std::optional<std::filesystem::path> FeatureConfig::imported_file() const {
+  if (extractor != "hloc") return std::nullopt;
+  const std::string file = params.get_string("file", "");
+  if (file.empty()) fail("map features: imported (hloc) features without a file");
+  return std::filesystem::path(file);
+}
+
+std::string feature_signature(const FeatureConfig& config, const std::filesystem::path& models_dir) {
+  if (const auto file = config.imported_file()) return ImportedFeatures(*file).signature();
+  return make_extractor(config.extractor, config.params, models_dir)->signature();
+}
 
 nlohmann::json FeatureConfig::to_json() const {
   return {{"extractor", extractor}, {"params", params_to_json(params)}};

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -10,14 +12,23 @@
 namespace obscura {
 
 // The local features a map caches and a query must use: an extractor name (see
-// extractor_names()) and its options.
+// extractor_names()) and its options, or features imported from an hloc file
+// (extractor "hloc", params file=FEATURES.h5; features/imported_features.h).
 struct FeatureConfig {
   std::string extractor = "sift";
   Params params;
 
+  // "hloc:FILE" (imported) or an extractor name, with its key=value settings.
+  static FeatureConfig parse(const std::string& features, const Params& params);
+  // The hloc file of imported features; nothing for an extractor.
+  std::optional<std::filesystem::path> imported_file() const;
   nlohmann::json to_json() const;
   static FeatureConfig from_json(const nlohmann::json& json);
 };
+
+// The signature the map's features are stored with (FeatureExtractor::signature(), or
+// ImportedFeatures::signature()): equal signatures, interchangeable features.
+std::string feature_signature(const FeatureConfig& config, const std::filesystem::path& models_dir);
 
 enum class RetrievalMethod {
   kVlad,  // a VLAD vocabulary trained on the map's local features
