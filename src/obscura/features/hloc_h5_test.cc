@@ -173,6 +173,48 @@ TEST(HlocH5, ReadsHlocInt16MatchesAndHalfScores) {
   EXPECT_EQ(read_hloc_matches(file, "a.jpg", "b.jpg", 4, 4), expected);
 }
 
+TEST(HlocH5, KeypointScoresAndAbsentPairs) {
+  const fs::path file = testing::temp_dir("hloc_keypoint_scores") / "features.h5";
+  {
+    RawH5 raw(file);
+    raw.floats("a.jpg/keypoints", {2, 2}, {1, 2, 3, 4}, RawH5::half_type());
+    raw.floats("a.jpg/keypoint_scores", {2}, {0.25f, 0.5f}, RawH5::half_type());
+    raw.floats("a.jpg/descriptors", {3, 2}, {1, 0, 0, 1, 0, 0});
+  }
+  const Features read = read_hloc_features(file, "a.jpg");
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_EQ(read.keypoints[1].score, 0.5f);
+  EXPECT_EQ(read.keypoints[1].x, 3.5f);
+  // Not a matches file at all: no pair is found, and only read_hloc_matches calls that an error.
+  EXPECT_FALSE(find_hloc_matches(file, "a.jpg", "b.jpg"));
+  expect_error([&] { read_hloc_matches(file, "a.jpg", "b.jpg"); }, {"no matches for pair (a.jpg, b.jpg)"});
+}
+
+TEST(HlocH5, ExportOptionsNormaliseAndAddScalesOrientationsAndUncertainty) {
+  const fs::path file = testing::temp_dir("hloc_export_options") / "features.h5";
+  Features features = random_features(5, 8, false, 4);
+  for (Keypoint& keypoint : features.keypoints) keypoint.scale = 3;
+  HlocFeatureWriteOptions options;
+  options.normalize_descriptors = true;
+  options.keypoint_geometry = true;
+  options.uncertainty["a.jpg"] = 1.5;
+  write_hloc_features(file, {{"a.jpg", features}}, options);
+  const Features read = read_hloc_features(file, "a.jpg");
+  EXPECT_NEAR(cv::norm(read.descriptors.row(2)), 1.0, 1e-6);
+  EXPECT_NEAR(cv::norm(read.descriptors.row(2) * cv::norm(features.descriptors.row(2)) - features.descriptors.row(2)),
+              0.0, 1e-4);
+  const hid_t h5 = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GT(H5Lexists(h5, "a.jpg/scales", H5P_DEFAULT), 0);
+  EXPECT_GT(H5Lexists(h5, "a.jpg/oris", H5P_DEFAULT), 0);
+  double uncertainty = 0;
+  const hid_t attribute = H5Aopen_by_name(h5, "a.jpg/keypoints", "uncertainty", H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(attribute, 0);
+  H5Aread(attribute, H5T_NATIVE_DOUBLE, &uncertainty);
+  H5Aclose(attribute);
+  H5Fclose(h5);
+  EXPECT_EQ(uncertainty, 1.5);
+}
+
 TEST(HlocH5, MalformedFilesNameTheFileAndDataset) {
   const fs::path dir = testing::temp_dir("hloc_bad");
   const fs::path file = dir / "bad.h5";
