@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/Geometry>  // homogeneous(), which Eigen/Core only declares
@@ -18,13 +19,76 @@ struct ModelInfo {
   std::string_view param_names;
 };
 
-constexpr std::array<ModelInfo, 5> kModels = {{
+constexpr std::array<ModelInfo, 11> kModels = {{
     {CameraModel::kSimplePinhole, "SIMPLE_PINHOLE", 3, "f, cx, cy"},
     {CameraModel::kPinhole, "PINHOLE", 4, "fx, fy, cx, cy"},
     {CameraModel::kSimpleRadial, "SIMPLE_RADIAL", 4, "f, cx, cy, k"},
     {CameraModel::kRadial, "RADIAL", 5, "f, cx, cy, k1, k2"},
     {CameraModel::kOpenCV, "OPENCV", 8, "fx, fy, cx, cy, k1, k2, p1, p2"},
+    {CameraModel::kOpenCVFisheye, "OPENCV_FISHEYE", 8, "fx, fy, cx, cy, k1, k2, k3, k4"},
+    {CameraModel::kFullOpenCV, "FULL_OPENCV", 12, "fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6"},
+    {CameraModel::kFov, "FOV", 5, "fx, fy, cx, cy, omega"},
+    {CameraModel::kSimpleRadialFisheye, "SIMPLE_RADIAL_FISHEYE", 4, "f, cx, cy, k"},
+    {CameraModel::kRadialFisheye, "RADIAL_FISHEYE", 5, "f, cx, cy, k1, k2"},
+    {CameraModel::kThinPrismFisheye, "THIN_PRISM_FISHEYE", 12, "fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1"},
 }};
+
+// Models with one focal length (f, cx, cy, ...); the others have fx, fy, cx, cy.
+bool single_focal(CameraModel model) {
+  return model == CameraModel::kSimplePinhole || model == CameraModel::kSimpleRadial ||
+         model == CameraModel::kRadial || model == CameraModel::kSimpleRadialFisheye ||
+         model == CameraModel::kRadialFisheye;
+}
+
+// Models whose distortion distort() (radial-tangential with an analytic Jacobian) covers.
+bool polynomial_model(CameraModel model) { return static_cast<int>(model) <= static_cast<int>(CameraModel::kOpenCV); }
+
+// The angle-based fisheye models: the normalized point (u, v) = tan(theta) * direction is
+// mapped to theta * direction before the model's polynomial in theta.
+Eigen::Vector2d fisheye_angle_point(const Eigen::Vector2d& uv) {
+  const double r = uv.norm();
+  if (!(r > std::numeric_limits<double>::epsilon())) return uv;
+  return uv * (std::atan(r) / r);
+}
+
+// Distorted normalized coordinates of the models polynomial_model() leaves out; `extra`
+// are the parameters after the focal lengths and principal point.
+Eigen::Vector2d distort_other(CameraModel model, const double* extra, const Eigen::Vector2d& uv) {
+  switch (model) {
+    case CameraModel::kFullOpenCV: {
+      const double u = uv.x(), v = uv.y(), r2 = uv.squaredNorm(), r4 = r2 * r2, r6 = r4 * r2;
+      const double radial = (1 + extra[0] * r2 + extra[1] * r4 + extra[4] * r6) /
+                            (1 + extra[5] * r2 + extra[6] * r4 + extra[7] * r6);
+      return {u * radial + 2 * extra[2] * u * v + extra[3] * (r2 + 2 * u * u),
+              v * radial + 2 * extra[3] * u * v + extra[2] * (r2 + 2 * v * v)};
+    }
+    case CameraModel::kFov: {
+      // Devernay and Faugeras' field-of-view model: r_d = atan(2 r tan(omega/2)) / omega.
+      const double omega = extra[0], r = uv.norm();
+      if (std::abs(omega) < 1e-8) return uv;
+      if (r < 1e-12) return uv * (2 * std::tan(omega / 2) / omega);
+      return uv * (std::atan(2 * r * std::tan(omega / 2)) / (r * omega));
+    }
+    case CameraModel::kOpenCVFisheye:
+    case CameraModel::kSimpleRadialFisheye:
+    case CameraModel::kRadialFisheye: {
+      const Eigen::Vector2d angle = fisheye_angle_point(uv);
+      const double t2 = angle.squaredNorm();
+      double k[4] = {extra[0], 0, 0, 0};
+      if (model != CameraModel::kSimpleRadialFisheye) k[1] = extra[1];
+      if (model == CameraModel::kOpenCVFisheye) k[2] = extra[2], k[3] = extra[3];
+      return angle * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+    }
+    case CameraModel::kThinPrismFisheye: {
+      const Eigen::Vector2d angle = fisheye_angle_point(uv);
+      const double u = angle.x(), v = angle.y(), r2 = angle.squaredNorm();
+      const double radial = r2 * (extra[0] + r2 * (extra[1] + r2 * (extra[4] + r2 * extra[5])));
+      return {u + u * radial + 2 * extra[2] * u * v + extra[3] * (r2 + 2 * u * u) + extra[6] * r2,
+              v + v * radial + 2 * extra[3] * u * v + extra[2] * (r2 + 2 * v * v) + extra[7] * r2};
+    }
+    default: return uv;
+  }
+}
 
 const ModelInfo& info(CameraModel model) { return kModels[static_cast<int>(model)]; }
 
@@ -67,7 +131,9 @@ CameraModel camera_model_from_name(std::string_view name) {
   for (const ModelInfo& model : kModels) {
     if (model.name == name) return model.model;
   }
-  fail("unknown camera model '{}' (expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL or OPENCV)", name);
+  fail("unknown camera model '{}' (expected one of COLMAP's: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, "
+       "OPENCV_FISHEYE, FULL_OPENCV, FOV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, THIN_PRISM_FISHEYE)",
+       name);
 }
 
 std::optional<CameraModel> camera_model_from_id(int id) {
@@ -124,23 +190,24 @@ void Camera::validate() const {
 }
 
 double Camera::focal_x() const { return params[0]; }
-double Camera::focal_y() const {
-  return model == CameraModel::kPinhole || model == CameraModel::kOpenCV ? params[1] : params[0];
-}
-double Camera::principal_x() const {
-  return model == CameraModel::kPinhole || model == CameraModel::kOpenCV ? params[2] : params[1];
-}
-double Camera::principal_y() const {
-  return model == CameraModel::kPinhole || model == CameraModel::kOpenCV ? params[3] : params[2];
-}
+double Camera::focal_y() const { return single_focal(model) ? params[0] : params[1]; }
+double Camera::principal_x() const { return single_focal(model) ? params[1] : params[2]; }
+double Camera::principal_y() const { return single_focal(model) ? params[2] : params[3]; }
 
 bool Camera::has_distortion() const {
-  const Distortion d = distortion_of(*this);
-  return d.k1 != 0 || d.k2 != 0 || d.p1 != 0 || d.p2 != 0;
+  const size_t first_extra = single_focal(model) ? 3 : 4;
+  for (size_t i = first_extra; i < params.size(); ++i) {
+    if (params[i] != 0) return true;
+  }
+  // The fisheye models distort the angle even without coefficients.
+  return model == CameraModel::kOpenCVFisheye || model == CameraModel::kSimpleRadialFisheye ||
+         model == CameraModel::kRadialFisheye || model == CameraModel::kThinPrismFisheye;
 }
 
 Eigen::Vector2d Camera::normalized_to_pixel(const Eigen::Vector2d& normalized) const {
-  const Eigen::Vector2d distorted = distort(distortion_of(*this), normalized, nullptr);
+  const double* extra = params.data() + (single_focal(model) ? 3 : 4);
+  const Eigen::Vector2d distorted = polynomial_model(model) ? distort(distortion_of(*this), normalized, nullptr)
+                                                             : distort_other(model, extra, normalized);
   return {focal_x() * distorted.x() + principal_x(), focal_y() * distorted.y() + principal_y()};
 }
 
@@ -151,6 +218,7 @@ Eigen::Vector2d Camera::project(const Eigen::Vector3d& point_in_camera) const {
 std::optional<Eigen::Vector2d> Camera::pixel_to_normalized(const Eigen::Vector2d& pixel) const {
   const Eigen::Vector2d distorted((pixel.x() - principal_x()) / focal_x(), (pixel.y() - principal_y()) / focal_y());
   if (!has_distortion()) return distorted;
+  if (!polynomial_model(model)) return undistort_other(distorted);
   // Newton's method on distort(uv) = distorted, started at the distorted point.
   // A root beyond the fold of the lens model (where distortion stops being monotonic)
   // is not the point that was imaged, so such roots count as failure.
@@ -172,6 +240,49 @@ std::optional<Eigen::Vector2d> Camera::pixel_to_normalized(const Eigen::Vector2d
   return std::nullopt;
 }
 
+std::optional<Eigen::Vector2d> Camera::undistort_other(const Eigen::Vector2d& distorted) const {
+  // Newton's method with a central-difference Jacobian, in the angle-point space for the
+  // fisheye models, where their distortion is a polynomial (so a ray at 90 degrees or
+  // beyond, which has no normalized point, is a failure rather than a huge one).
+  const double* extra = params.data() + (single_focal(model) ? 3 : 4);
+  const bool fisheye = model != CameraModel::kFullOpenCV && model != CameraModel::kFov;
+  // From the angle point back to the normalized point.
+  const auto lift = [&](const Eigen::Vector2d& point) -> std::optional<Eigen::Vector2d> {
+    if (!fisheye) return point;
+    const double theta = point.norm();
+    if (!(theta < M_PI / 2)) return std::nullopt;
+    return theta > std::numeric_limits<double>::epsilon() ? point * (std::tan(theta) / theta) : point;
+  };
+  const auto forward = [&](const Eigen::Vector2d& point) -> std::optional<Eigen::Vector2d> {
+    const std::optional<Eigen::Vector2d> normalized = lift(point);
+    if (!normalized) return std::nullopt;
+    return distort_other(model, extra, *normalized);
+  };
+  Eigen::Vector2d point = distorted;
+  constexpr int kMaxIterations = 100;
+  constexpr double kStep = 1e-7;
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    const std::optional<Eigen::Vector2d> at = forward(point);
+    if (!at) return std::nullopt;
+    const Eigen::Vector2d residual = *at - distorted;
+    Eigen::Matrix2d jacobian;
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::Vector2d step = Eigen::Vector2d::Unit(axis) * kStep;
+      const auto plus = forward(point + step), minus = forward(point - step);
+      if (!plus || !minus) return std::nullopt;
+      jacobian.col(axis) = (*plus - *minus) / (2 * kStep);
+    }
+    if (residual.squaredNorm() < 1e-24) {
+      if (!(jacobian.determinant() > 0)) return std::nullopt;  // beyond the lens model's fold
+      return lift(point);
+    }
+    if (!(std::abs(jacobian.determinant()) > 1e-12)) return std::nullopt;
+    point -= jacobian.inverse() * residual;
+    if (!point.allFinite()) return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 std::optional<Eigen::Vector3d> Camera::unproject(const Eigen::Vector2d& pixel) const {
   const std::optional<Eigen::Vector2d> normalized = pixel_to_normalized(pixel);
   if (!normalized) return std::nullopt;
@@ -182,8 +293,7 @@ Camera Camera::scaled(double factor) const {
   Camera result = *this;
   result.width = static_cast<int>(std::lround(width * factor));
   result.height = static_cast<int>(std::lround(height * factor));
-  const bool two_focals = model == CameraModel::kPinhole || model == CameraModel::kOpenCV;
-  const int num_scaled = two_focals ? 4 : 3;  // focal(s) and principal point
+  const int num_scaled = single_focal(model) ? 3 : 4;  // focal(s) and principal point
   for (int i = 0; i < num_scaled; ++i) result.params[i] *= factor;
   return result;
 }

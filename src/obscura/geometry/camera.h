@@ -9,13 +9,20 @@
 
 namespace obscura {
 
-// The COLMAP camera models Obscura supports, with COLMAP's ids and parameter order.
+// Every COLMAP camera model, with COLMAP's ids, names, parameter order and distortion
+// functions (the fisheye models distort the angle from the optical axis).
 enum class CameraModel : int {
-  kSimplePinhole = 0,  // f, cx, cy
-  kPinhole = 1,        // fx, fy, cx, cy
-  kSimpleRadial = 2,   // f, cx, cy, k
-  kRadial = 3,         // f, cx, cy, k1, k2
-  kOpenCV = 4,         // fx, fy, cx, cy, k1, k2, p1, p2
+  kSimplePinhole = 0,        // f, cx, cy
+  kPinhole = 1,              // fx, fy, cx, cy
+  kSimpleRadial = 2,         // f, cx, cy, k
+  kRadial = 3,               // f, cx, cy, k1, k2
+  kOpenCV = 4,               // fx, fy, cx, cy, k1, k2, p1, p2
+  kOpenCVFisheye = 5,        // fx, fy, cx, cy, k1, k2, k3, k4
+  kFullOpenCV = 6,           // fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6
+  kFov = 7,                  // fx, fy, cx, cy, omega
+  kSimpleRadialFisheye = 8,  // f, cx, cy, k
+  kRadialFisheye = 9,        // f, cx, cy, k1, k2
+  kThinPrismFisheye = 10,    // fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1
 };
 
 std::string_view camera_model_name(CameraModel model);
@@ -65,6 +72,10 @@ struct Camera {
   void validate() const;
 
   bool operator==(const Camera& other) const = default;
+
+ private:
+  // pixel_to_normalized for the models without the analytic radial-tangential Jacobian.
+  std::optional<Eigen::Vector2d> undistort_other(const Eigen::Vector2d& distorted) const;
 };
 
 }  // namespace obscura

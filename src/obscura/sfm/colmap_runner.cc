@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "obscura/geometry/camera.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/util/error.h"
 #include "obscura/util/subprocess.h"
@@ -46,11 +47,20 @@ void run_step(const ColmapOptions& options, std::vector<std::string> arguments, 
 
 void ColmapOptions::check() const {
   if (executable.empty()) fail("colmap executable: expected a program name or path");
-  static const char* kModels[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV", "FULL_OPENCV",
-                                  "SIMPLE_RADIAL_FISHEYE", "RADIAL_FISHEYE", "OPENCV_FISHEYE", "FOV",
-                                  "THIN_PRISM_FISHEYE"};
-  if (std::find(std::begin(kModels), std::end(kModels), camera_model) == std::end(kModels)) {
-    fail("--camera-model: '{}' is not a COLMAP camera model (e.g. SIMPLE_RADIAL, PINHOLE, OPENCV)", camera_model);
+  // Every COLMAP model reads back into Obscura (geometry/camera.h), so only the name and,
+  // with known intrinsics, their count are checked, before COLMAP runs.
+  CameraModel model;
+  try {
+    model = camera_model_from_name(camera_model);
+  } catch (const Error& error) {
+    fail("--camera-model: {}", error.what());
+  }
+  if (!camera_params.empty()) {
+    const size_t count = std::count(camera_params.begin(), camera_params.end(), ',') + 1;
+    if (count != static_cast<size_t>(camera_model_num_params(model))) {
+      fail("--camera-params: {} values, but {} has {} ({})", count, camera_model, camera_model_num_params(model),
+           camera_model_param_names(model));
+    }
   }
   for (size_t start = 0; !camera_params.empty() && start <= camera_params.size();) {
     size_t end = camera_params.find(',', start);

@@ -32,6 +32,13 @@ TEST(ColmapRunner, OptionsAreChecked) {
   EXPECT_NE(error_of([&] { options.check(); }).find("--camera-params"), std::string::npos);
   options.camera_params = "f=1379";
   EXPECT_THROW(options.check(), Error);
+  // Every COLMAP model is accepted (each reads back); a parameter count that does not fit is refused first.
+  options = {};
+  options.camera_model = "THIN_PRISM_FISHEYE";
+  EXPECT_NO_THROW(options.check());
+  options.camera_model = "PINHOLE";
+  options.camera_params = "1379.7,760.6,503.7";
+  EXPECT_NE(error_of([&] { options.check(); }).find("3 values, but PINHOLE has 4 (fx, fy, cx, cy)"), std::string::npos);
   options = {};
   options.max_image_size = -1;
   EXPECT_THROW(options.check(), Error);
