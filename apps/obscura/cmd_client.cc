@@ -41,8 +41,8 @@ void add_common_options(CLI::App* command, ClientArgs* args) {
   command->add_option("--server", args->server, "Server URL, e.g. http://127.0.0.1:8080 or https://host:8443")->required();
   command->add_option("--image", args->image, "Query photo (stays on this machine)")->required();
   command->add_option("--camera", args->camera,
-                      "Query intrinsics \"MODEL WIDTH HEIGHT PARAMS...\" (COLMAP models SIMPLE_PINHOLE, PINHOLE, "
-                      "SIMPLE_RADIAL, RADIAL, OPENCV)")
+                      "Query intrinsics \"MODEL WIDTH HEIGHT PARAMS...\" (any COLMAP camera model, as in "
+                      "cameras.txt)")
       ->required();
   command->add_option("--name", args->name, "Query name sent and printed (default: the image's file name)");
   command->add_option("--seed", args->seed, "Seed for obfuscations with random colours")->capture_default_str();

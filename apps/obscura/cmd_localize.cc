@@ -92,8 +92,8 @@ void add_localize_command(CLI::App& app, const GlobalOptions& global) {
   command->add_option("--map", args->map, "Map file (obscura map build)")->required();
   command->add_option("--image", args->image, "Query image");
   command->add_option("--camera", args->camera,
-                      "Query intrinsics \"MODEL WIDTH HEIGHT PARAMS...\" (COLMAP models SIMPLE_PINHOLE, PINHOLE, "
-                      "SIMPLE_RADIAL, RADIAL, OPENCV)");
+                      "Query intrinsics \"MODEL WIDTH HEIGHT PARAMS...\" (any COLMAP camera model, as in "
+                      "cameras.txt)");
   command->add_option("--name", args->name, "Name printed with the pose (default: the image's file name)");
   command->add_option("--queries", args->queries,
                       "hloc's query list with intrinsics: one `name MODEL WIDTH HEIGHT PARAMS...` per line");

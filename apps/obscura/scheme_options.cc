@@ -1,6 +1,6 @@
 #include "scheme_options.h"
 
-#include "obscura/retrieval/imported_retrieval.h"
+#include "obscura/features/hloc_h5.h"
 #include "obscura/util/error.h"
 #include "obscura/util/params.h"
 
@@ -23,7 +23,8 @@ RetrievalConfig retrieval_config_from_options(const std::string& method, const s
   RetrievalConfig config;
   // Imported global descriptors shortlist each query's references (QueryImportFiles), so
   // the map itself retrieves nothing.
-  config.method = imported_retrieval_file(method) ? RetrievalMethod::kNone : parse_retrieval_method(method, "--retrieval");
+  config.method =
+      hloc_file_option(method, "--retrieval") ? RetrievalMethod::kNone : parse_retrieval_method(method, "--retrieval");
   config.source = parse_retrieval_source(source, "--retrieval-source");
   config.extractor = extractor;
   config.params = Params::parse(settings, "--retrieval-set");
@@ -45,8 +46,8 @@ void add_import_options(CLI::App* command, ImportArgs* args) {
 
 QueryImportFiles query_imports_from(const std::string& features, const std::string& retrieval, const ImportArgs& args) {
   QueryImportFiles files;
-  if (const auto file = imported_features_file(features)) files.features = *file;
-  if (const auto file = imported_retrieval_file(retrieval)) files.global_descriptors = *file;
+  if (const auto file = hloc_file_option(features, "--features")) files.features = *file;
+  if (const auto file = hloc_file_option(retrieval, "--retrieval")) files.global_descriptors = *file;
   files.matches = args.matches;
   files.pairs = args.pairs;
   files.check();

@@ -203,6 +203,12 @@ std::string flatten_name(const std::string& name) {
 
 }  // namespace
 
+std::optional<fs::path> hloc_file_option(const std::string& value, const std::string& option) {
+  if (value.rfind("hloc:", 0) != 0) return std::nullopt;
+  if (value.size() == 5) fail("{} hloc:FILE: the file is missing", option);
+  return fs::path(value.substr(5));
+}
+
 std::vector<std::string> list_hloc_features(const fs::path& file) {
   auto lock = lock_hdf5();
   const Handle handle = open_for_reading(file);

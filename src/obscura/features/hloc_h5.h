@@ -38,6 +38,10 @@ namespace obscura {
 // global descriptors (hloc's retrieval output): one group per image holding
 //   global_descriptor  D float
 
+// The file of an option value "hloc:FILE" (`option`, e.g. "--features", names it when
+// FILE is missing); nothing for any other value.
+std::optional<std::filesystem::path> hloc_file_option(const std::string& value, const std::string& option);
+
 // Names of the images in a features file (every group holding "keypoints").
 std::vector<std::string> list_hloc_features(const std::filesystem::path& file);
 

@@ -39,10 +39,4 @@ Features ImportedFeatures::of(const std::string& image_name, std::optional<cv::S
   return features;
 }
 
-std::optional<std::filesystem::path> imported_features_file(const std::string& features) {
-  if (features.rfind("hloc:", 0) != 0) return std::nullopt;
-  if (features.size() == 5) fail("--features hloc:FILE: the file is missing");
-  return std::filesystem::path(features.substr(5));
-}
-
 }  // namespace obscura

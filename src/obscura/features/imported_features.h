@@ -37,7 +37,4 @@ class ImportedFeatures {
   std::string signature_;
 };
 
-// The file of a `--features` value "hloc:FILE"; nothing for an extractor name.
-std::optional<std::filesystem::path> imported_features_file(const std::string& features);
-
 }  // namespace obscura

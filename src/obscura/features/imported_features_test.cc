@@ -36,8 +36,10 @@ TEST(ImportedFeatures, SignatureNamesTheFileAndDescriptorsAndQueriesAreCheckedAg
   EXPECT_NE(testing::error_of([&] { imported.of("odd.jpg"); }).find("descriptors are 128xfloat32"), std::string::npos);
   EXPECT_NE(testing::error_of([&] { imported.of("absent.jpg"); }).find("no features for image absent.jpg"),
             std::string::npos);
-  EXPECT_EQ(imported_features_file("hloc:x/f.h5"), fs::path("x/f.h5"));
-  EXPECT_FALSE(imported_features_file("sift"));
+  EXPECT_EQ(hloc_file_option("hloc:x/f.h5", "--features"), fs::path("x/f.h5"));
+  EXPECT_FALSE(hloc_file_option("sift", "--features"));
+  EXPECT_NE(testing::error_of([] { hloc_file_option("hloc:", "--retrieval"); }).find("--retrieval hloc:FILE"),
+            std::string::npos);
 }
 
 TEST(HlocPairs, ReadsEachQuerysPartnersInOrderAndNamesABadLine) {

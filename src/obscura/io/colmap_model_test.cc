@@ -88,6 +88,28 @@ TEST(ColmapModel, TextBinaryTextRoundTripsExactly) {
   }
 }
 
+TEST(ColmapModel, EveryColmapCameraModelRoundTripsInTextAndBinary) {
+  ColmapModel model;
+  const std::vector<Camera> cameras = {
+      Camera(CameraModel::kOpenCVFisheye, 1280, 1024, {700, 702, 640, 512, 0.05, -0.01, 0.002, -0.0005}),
+      Camera(CameraModel::kFullOpenCV, 1600, 1200, {1200, 1190, 801, 599, -0.2, 0.05, 0.001, -0.0015, 0.01, 0.02, 0.001, 0.002}),
+      Camera(CameraModel::kFov, 1280, 1024, {700, 700, 640, 512, 0.9}),
+      Camera(CameraModel::kSimpleRadialFisheye, 1280, 1024, {700, 640, 512, 0.03}),
+      Camera(CameraModel::kRadialFisheye, 1280, 1024, {700, 640, 512, 0.03, -0.005}),
+      Camera(CameraModel::kThinPrismFisheye, 1280, 1024,
+             {700, 702, 640, 512, 0.03, -0.005, 0.001, -0.001, 0.001, 0.0001, 0.0005, -0.0004}),
+  };
+  for (size_t i = 0; i < cameras.size(); ++i) model.cameras[static_cast<uint32_t>(i + 1)] = cameras[i];
+  const fs::path out = testing::temp_dir("colmap_camera_models");
+  write_colmap_text(model, out / "text");
+  write_colmap_binary(model, out / "binary");
+  for (const ColmapModel& read : {read_colmap_text(out / "text"), read_colmap_binary(out / "binary")}) {
+    ASSERT_EQ(read.cameras.size(), cameras.size());
+    for (size_t i = 0; i < cameras.size(); ++i) EXPECT_EQ(read.cameras.at(static_cast<uint32_t>(i + 1)), cameras[i]);
+  }
+  EXPECT_NE(read_file(out / "text" / "cameras.txt").find("6 THIN_PRISM_FISHEYE 1280 1024 700 702"), std::string::npos);
+}
+
 TEST(ColmapModel, MalformedTextNamesFileLineAndField) {
   const fs::path dir = testing::temp_dir("colmap_malformed");
   write_file_atomic(dir / "cameras.txt", "# comment\n1 PINHOLE 100 100 50 50 50 50\n2 PINHOLE 100 abc 1 1 1 1\n");

@@ -1,6 +1,7 @@
 #include "obscura/map/map_config.h"
 
 #include "obscura/features/extractor.h"
+#include "obscura/features/hloc_h5.h"
 #include "obscura/features/imported_features.h"
 #include "obscura/util/error.h"
 
@@ -35,7 +36,7 @@ std::string string_field(const nlohmann::json& json, const char* key, const char
 FeatureConfig FeatureConfig::parse(const std::string& features, const Params& params) {
   FeatureConfig config;
   config.params = params;
-  if (const auto file = imported_features_file(features)) {
+  if (const auto file = hloc_file_option(features, "--features")) {
     if (!params.values().empty()) fail("--features hloc:FILE: imported features take no extractor settings");
     config.extractor = "hloc";
     config.params.set("file", std::filesystem::absolute(*file).lexically_normal().string());

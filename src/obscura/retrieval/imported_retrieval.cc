@@ -1,7 +1,6 @@
 #include "obscura/retrieval/imported_retrieval.h"
 
 #include <algorithm>
-#include <optional>
 
 #include "obscura/features/hloc_h5.h"
 #include "obscura/util/error.h"
@@ -31,12 +30,6 @@ std::vector<std::string> ImportedRetrieval::shortlist(const std::string& query,
   std::vector<std::string> names;
   for (size_t i = 0; i < scored.size() && static_cast<int>(i) < count; ++i) names.push_back(scored[i].second);
   return names;
-}
-
-std::optional<std::filesystem::path> imported_retrieval_file(const std::string& retrieval) {
-  if (retrieval.rfind("hloc:", 0) != 0) return std::nullopt;
-  if (retrieval.size() == 5) fail("--retrieval hloc:FILE: the file is missing");
-  return std::filesystem::path(retrieval.substr(5));
 }
 
 }  // namespace obscura

@@ -2,7 +2,6 @@
 
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,8 +26,5 @@ class ImportedRetrieval {
   std::filesystem::path file_;
   std::map<std::string, Eigen::VectorXf> descriptors_;  // normalised
 };
-
-// The file of a `--retrieval` value "hloc:FILE"; nothing otherwise.
-std::optional<std::filesystem::path> imported_retrieval_file(const std::string& retrieval);
 
 }  // namespace obscura
