@@ -8,6 +8,7 @@
 #include "obscura/io/image_codec.h"
 #include "obscura/localization/candidates.h"
 #include "obscura/localization/e5p1_localization.h"
+#include "obscura/localization/imported_candidates.h"
 #include "obscura/localization/lt_localization.h"
 #include "obscura/localization/pose_confidence.h"
 #include "obscura/localization/segment_refinement.h"
@@ -147,6 +148,20 @@ const ObfuscationScheme& Localizer::map_scheme() const { return impl_->map.schem
 const ObfuscationScheme& Localizer::query_scheme() const { return impl_->query_scheme; }
 size_t Localizer::num_references() const { return impl_->map.references.size(); }
 
+const std::string& Localizer::feature_signature() const { return impl_->map.feature_signature; }
+
+std::vector<std::string> Localizer::reference_image_names() const {
+  std::vector<std::string> names;
+  for (const LoadedReference& reference : impl_->map.references) names.push_back(reference.name);
+  return names;
+}
+
+std::optional<Rigid3d> Localizer::reference_pose(const std::string& name) const {
+  const auto it = impl_->map.index_of.find(name);
+  if (it == impl_->map.index_of.end()) return std::nullopt;
+  return impl_->map.references[it->second].cam_from_world;
+}
+
 std::optional<Eigen::VectorXf> Localizer::global_descriptor(const cv::Mat& original) const {
   if (impl_->map.retrieval.source != RetrievalSource::kOriginal) return impl_->map.describe(obfuscate_query(original, "query", 0));
   if (impl_->query_scheme.method == "original") {
@@ -175,7 +190,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   // threads it is computed beside obfuscation and extraction. For the original scheme it
   // is of the photo as sent (what the client describes too, client.cc), and then the
   // features matched usually give it (RootSIFT is root-normalized SIFT).
-  const bool photo_descriptor = !query.global_descriptor && map.index &&
+  const bool photo_descriptor = !query.shortlist && !query.global_descriptor && map.index &&
                                 map.retrieval.source == RetrievalSource::kOriginal && !query.already_obfuscated;
   const bool describe_sent_photo = photo_descriptor && impl_->query_scheme.method == "original";
   ObfuscatedQuery obfuscated;
@@ -185,7 +200,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     Stopwatch stage;
     obfuscated = obfuscate(*impl_->query_obfuscator, impl_->models_dir, query);
     timings.obfuscate_ms = stage.lap_ms();
-    features = map.extractor->extract(obfuscated.image);
+    features = query_features(map, query, obfuscated.image);
     timings.extract_ms = stage.lap_ms();
   };
   const auto describe_photo = [&] {
@@ -202,15 +217,16 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   result.obfuscated_query = obfuscated.image;
   clock.lap_ms();
   if (describe_sent_photo) {
-    descriptor = is_root_sift_of(*map.retrieval_extractor, *map.extractor)
+    descriptor = map.extractor && is_root_sift_of(*map.retrieval_extractor, *map.extractor)
                      ? vlad_encode(*map.vocabulary, root_sift_from_sift(features))
                      : map.describe(obfuscated.image);
-  } else if (!photo_descriptor) {
+  } else if (!photo_descriptor && !query.shortlist) {
     descriptor = query_descriptor(map, query, obfuscated.image);
   }
   timings.descriptor_ms += clock.lap_ms();
 
-  Retrieved retrieved = retrieve_candidates(map, query, descriptor, options);
+  Retrieved retrieved = query.shortlist ? shortlisted_candidates(map, query, options)
+                                        : retrieve_candidates(map, query, descriptor, options);
   timings.retrieve_ms = clock.lap_ms();
   if (retrieved.candidates.empty()) {
     result.reason = retrieved.reason.empty() ? "no reference images to match" : retrieved.reason;
@@ -218,7 +234,12 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     return result;
   }
 
-  match_candidates(map, features, options.matching.matches_per_pair, options.threads, &retrieved.candidates);
+  if (query.matches) {
+    assign_imported_matches(map, features, query.name, *query.matches, options.matching.matches_per_pair,
+                            &retrieved.candidates);
+  } else {
+    match_candidates(map, features, options.matching.matches_per_pair, options.threads, &retrieved.candidates);
+  }
   timings.match_ms = clock.lap_ms();
 
   std::vector<Candidate> candidates =
