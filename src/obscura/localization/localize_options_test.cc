@@ -70,11 +70,12 @@ TEST(LocalizeOptionsTest, ReferencesRetrievedIsTheShortlistOnlyWhenReRanking) {
 TEST(LocalizeOptionsTest, EnumParsersNameTheFieldTheCallerGives) {
   EXPECT_EQ(parse_pose_solver("lt"), PoseSolver::kLocalTriangulation);
   EXPECT_EQ(pose_solver_name(parse_pose_solver("e5p1")), "e5p1");
+  EXPECT_EQ(pose_solver_name(parse_pose_solver("e5p1+lt")), "e5p1+lt");
   try {
     parse_pose_solver("p3p", "query.options.solver");
     ADD_FAILURE() << "p3p accepted";
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "query.options.solver: expected e5p1 or lt, got 'p3p'");
+    EXPECT_STREQ(e.what(), "query.options.solver: expected e5p1, lt or e5p1+lt, got 'p3p'");
   }
   EXPECT_EQ(parse_pose_refinement("segments+features"), PoseRefinement::kSegmentsAndFeatures);
   EXPECT_EQ(pose_refinement_name(PoseRefinement::kSegments), "segments");

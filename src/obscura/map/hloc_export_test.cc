@@ -32,11 +32,11 @@ TEST(HlocExport, WritesNormalisedFeaturesTheRetrievalShortlistAndItsMatches) {
     const Features exported = read_hloc_features(out / "features.h5", reference.name);
     ASSERT_EQ(exported.size(), reference.features.size());
     EXPECT_EQ(exported.keypoints[7].x, reference.features.keypoints[7].x);
+    cv::Mat stored;  // SIFT is kept as whole bytes; hloc gets it as float
+    reference.features.descriptors.convertTo(stored, CV_32F);
     for (int i = 0; i < exported.descriptors.rows; i += 97) {
       EXPECT_NEAR(cv::norm(exported.descriptors.row(i)), 1.0, 1e-5);
-      EXPECT_NEAR(cv::norm(exported.descriptors.row(i) - reference.features.descriptors.row(i) /
-                                                              cv::norm(reference.features.descriptors.row(i))),
-                  0.0, 1e-6);
+      EXPECT_NEAR(cv::norm(exported.descriptors.row(i) - stored.row(i) / cv::norm(stored.row(i))), 0.0, 1e-6);
     }
   }
   const HlocPairs pairs = read_hloc_pairs(out / "pairs.txt");
