@@ -120,7 +120,7 @@ TEST(Vlad, SimilarImagesEncodeCloseAndTheVocabularyRoundTrips) {
   orb.descriptors = cv::Mat(3, 32, CV_8U, cv::Scalar(0));
   orb.descriptor_kind = DescriptorKind::kBinary;
   orb.keypoints.resize(3);
-  expect_error([&] { vlad_encode(vocabulary, orb); }, "float descriptors");
+  expect_error([&] { vlad_encode(vocabulary, orb); }, "real-valued descriptors");
   Features xfeat = images[0];
   xfeat.extractor = "xfeat";
   expect_error([&] { vlad_encode(vocabulary, xfeat); }, "trained on rootsift features");
@@ -135,6 +135,33 @@ GlobalDescriptorSet random_set(int n, int dim, uint64_t seed) {
   set.descriptors = random_rows(n, dim, seed);
   for (int i = 0; i < n; ++i) set.names.push_back("image" + std::to_string(i) + ".jpg");
   return set;
+}
+
+// SIFT is stored as whole bytes: VLAD over them is VLAD over the same numbers as floats.
+TEST(Vlad, ByteSiftGivesTheVocabularyAndEncodingOfItsFloatCopy) {
+  Random rng(17);
+  std::vector<Features> bytes(4), floats(4);
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    cv::Mat values(60, 16, CV_8U);
+    for (int r = 0; r < values.rows; ++r) {
+      for (int c = 0; c < values.cols; ++c) values.at<uint8_t>(r, c) = static_cast<uint8_t>(rng.uniform() * 256);
+    }
+    bytes[i].extractor = floats[i].extractor = "sift";
+    bytes[i].keypoints = floats[i].keypoints = std::vector<Keypoint>(60);
+    bytes[i].descriptors = values;
+    bytes[i].descriptor_kind = DescriptorKind::kUint8;
+    values.convertTo(floats[i].descriptors, CV_32F);
+  }
+  VladOptions options;
+  options.kmeans.clusters = 4;
+  const VladVocabulary from_bytes = train_vlad({&bytes[0], &bytes[1], &bytes[2], &bytes[3]}, options);
+  const VladVocabulary from_floats = train_vlad({&floats[0], &floats[1], &floats[2], &floats[3]}, options);
+  EXPECT_EQ(from_bytes.centres, from_floats.centres);
+  EXPECT_EQ(vlad_encode(from_bytes, bytes[2]), vlad_encode(from_floats, floats[2]));
+
+  Features binary = bytes[0];
+  binary.descriptor_kind = DescriptorKind::kBinary;
+  expect_error([&] { vlad_encode(from_bytes, binary); }, "binary");
 }
 
 TEST(RetrievalIndex, FaissFlatAgreesWithBruteForceAndIvfFindsMost) {

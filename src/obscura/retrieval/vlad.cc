@@ -18,9 +18,8 @@ constexpr uint32_t kVersion = 1;
 
 void check_features(const VladVocabulary& vocabulary, const Features& features, const char* context) {
   if (features.descriptors.empty()) return;
-  if (features.descriptor_kind != DescriptorKind::kFloat) {
-    fail("{}: VLAD needs float descriptors, {} has {} ones (rootsift gives float)", context, features.extractor,
-         descriptor_kind_name(features.descriptor_kind));
+  if (features.descriptor_kind == DescriptorKind::kBinary) {
+    fail("{}: VLAD needs real-valued descriptors, {} has binary ones", context, features.extractor);
   }
   if (!vocabulary.extractor.empty() && features.extractor != vocabulary.extractor) {
     fail("{}: the vocabulary was trained on {} features, got {} features", context,
@@ -30,6 +29,26 @@ void check_features(const VladVocabulary& vocabulary, const Features& features, 
     fail("{}: descriptors have {} dimensions, the vocabulary {}", context,
          features.descriptors.cols, vocabulary.centres.cols());
   }
+}
+
+// The descriptors as continuous float rows (byte SIFT converted: the same whole numbers).
+cv::Mat float_rows(const Features& features) {
+  if (features.descriptor_kind == DescriptorKind::kUint8) {
+    cv::Mat rows;
+    features.descriptors.convertTo(rows, CV_32F);
+    return rows;
+  }
+  return features.descriptors.isContinuous() ? features.descriptors : features.descriptors.clone();
+}
+
+// Row r of the descriptors as floats.
+Eigen::RowVectorXf float_row(const Features& features, int r) {
+  const int dim = features.descriptors.cols;
+  if (features.descriptor_kind == DescriptorKind::kUint8) {
+    return Eigen::Map<const Eigen::Matrix<uint8_t, 1, Eigen::Dynamic>>(features.descriptors.ptr<uint8_t>(r), dim)
+        .cast<float>();
+  }
+  return Eigen::Map<const Eigen::RowVectorXf>(features.descriptors.ptr<float>(r), dim);
 }
 
 Eigen::Map<const RowMatrixXf> as_matrix(const cv::Mat& descriptors) {
@@ -43,8 +62,7 @@ Eigen::VectorXf raw_vlad(const VladVocabulary& vocabulary, const Features& featu
   const Eigen::Index dim = vocabulary.centres.cols();
   RowMatrixXf residuals = RowMatrixXf::Zero(k, dim);
   if (features.descriptors.rows > 0) {
-    const cv::Mat descriptors = features.descriptors.isContinuous() ? features.descriptors
-                                                                    : features.descriptors.clone();
+    const cv::Mat descriptors = float_rows(features);
     const auto data = as_matrix(descriptors);
     const Eigen::VectorXi labels = assign_to_centres(data, vocabulary.centres);
     for (Eigen::Index i = 0; i < data.rows(); ++i) {
@@ -130,15 +148,15 @@ VladVocabulary train_vlad(const std::vector<const Features*>& images, const Vlad
   // An even sample: each descriptor is kept with the same probability.
   const double keep = std::min(1.0, static_cast<double>(options.max_training_descriptors) / total);
   Random rng(options.kmeans.seed ^ 0x5eed);
-  std::vector<const float*> rows;
+  std::vector<std::pair<const Features*, int>> rows;
   for (const Features* f : images) {
     for (int r = 0; r < f->descriptors.rows; ++r) {
-      if (keep >= 1.0 || rng.uniform() < keep) rows.push_back(f->descriptors.ptr<float>(r));
+      if (keep >= 1.0 || rng.uniform() < keep) rows.emplace_back(f, r);
     }
   }
   RowMatrixXf training(static_cast<Eigen::Index>(rows.size()), dim);
   for (size_t i = 0; i < rows.size(); ++i) {
-    training.row(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::RowVectorXf>(rows[i], dim);
+    training.row(static_cast<Eigen::Index>(i)) = float_row(*rows[i].first, rows[i].second);
   }
   vocabulary.centres = kmeans(training, options.kmeans);
 
