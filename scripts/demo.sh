@@ -12,6 +12,7 @@ if [ ! -d "$scene/images" ] || [ ! -d "$scene/sparse" ]; then
   echo "  Set OBSCURA_DATA to a folder holding strecha/fountain-P11/{images,sparse}: the Strecha" >&2
   echo "  fountain-P11 photos (EPFL CVLab multi-view data, as redistributed in openMVG's" >&2
   echo "  SfM_quality_evaluation repository) with their ground-truth poses as a COLMAP text model." >&2
+  echo "  scripts/fetch_data.sh DIR downloads and converts them; then OBSCURA_DATA=DIR." >&2
   exit 1
 fi
 out=${OBSCURA_OUT:-out/demo}
