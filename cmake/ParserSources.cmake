@@ -4,7 +4,7 @@
 set(OBSCURA_PARSER_SOURCE_NAMES
   atomic_file.cc atomic_folder.cc output_path.cc params.cc sha256.cc base64.cc random.cc resources.cc shard.cc
   parallel.cc subprocess.cc
-  image_codec.cc jpeg_codec.cc png_pbm_codec.cc image_files.cc colmap_model.cc colmap_text.cc colmap_binary.cc pose_file.cc hloc_h5.cc label_map_codec.cc sqlite_database.cc blob.cc
+  image_codec.cc jpeg_codec.cc png_pbm_codec.cc image_files.cc colmap_model.cc colmap_text.cc colmap_binary.cc pose_file.cc hdf5_io.cc hloc_h5.cc label_map_codec.cc sqlite_database.cc blob.cc
   camera.cc rigid3d.cc features.cc
   limits.cc privacy_guard.cc service_error.cc
   map_database.cc)
