@@ -9,6 +9,7 @@
 // it reports an error.
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,22 +59,27 @@ const char* kernel_label(int64_t index) {
   return index == 0 ? "float" : byte_kernel_name(static_cast<ByteKernel>(index - 1));
 }
 
-void BM_SiftDotProducts(benchmark::State& state) {
-  const int64_t index = state.range(0);
+// Labels the run with its kernel and gives the SIFT of fountain 0004 and 0005, or skips
+// the run (kernel not on this CPU, data absent) and gives nothing.
+std::optional<std::pair<const Features*, const Features*>> pair_for_kernel(benchmark::State& state, int64_t index) {
   state.SetLabel(kernel_label(index));
   if (index > 0 && !byte_kernel_supported(static_cast<ByteKernel>(index - 1))) {
     state.SkipWithError("this CPU lacks the kernel's instructions");
-    return;
+    return std::nullopt;
   }
-  const Features* query = nullptr;
-  const Features* database = nullptr;
   try {
-    query = &sift_of("0004.jpg");
-    database = &sift_of("0005.jpg");
+    return std::pair{&sift_of("0004.jpg"), &sift_of("0005.jpg")};
   } catch (const std::exception& error) {
     state.SkipWithError(error.what());
-    return;
+    return std::nullopt;
   }
+}
+
+void BM_SiftDotProducts(benchmark::State& state) {
+  const int64_t index = state.range(0);
+  const auto pair = pair_for_kernel(state, index);
+  if (!pair) return;
+  const auto [query, database] = *pair;
   const cv::Mat q = cycled_rows(*query), db = cycled_rows(*database);
   const int dim = q.cols;
   std::vector<float> block(static_cast<size_t>(kBlockRows) * kSiftCount);
@@ -106,20 +112,9 @@ BENCHMARK(BM_SiftDotProducts)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 void BM_SiftMatch(benchmark::State& state) {
   const int64_t index = state.range(0);
-  state.SetLabel(kernel_label(index));
-  if (index > 0 && !byte_kernel_supported(static_cast<ByteKernel>(index - 1))) {
-    state.SkipWithError("this CPU lacks the kernel's instructions");
-    return;
-  }
-  const Features* query = nullptr;
-  const Features* database = nullptr;
-  try {
-    query = &sift_of("0004.jpg");
-    database = &sift_of("0005.jpg");
-  } catch (const std::exception& error) {
-    state.SkipWithError(error.what());
-    return;
-  }
+  const auto pair = pair_for_kernel(state, index);
+  if (!pair) return;
+  const auto [query, database] = *pair;
   const Features q = index == 0 ? as_float(*query) : *query;
   const Features db = index == 0 ? as_float(*database) : *database;
   MatcherOptions options = MatcherOptions::for_extractor("sift");

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "obscura/testing/testing.h"
 #include "obscura/util/error.h"
 #include "obscura/util/random.h"
 
@@ -16,12 +17,8 @@ namespace obscura {
 namespace {
 
 void expect_error(const std::function<void()>& call, const std::string& part) {
-  try {
-    call();
-    ADD_FAILURE() << "expected an error mentioning '" << part << "'";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
+  const std::string message = testing::error_of(call);
+  EXPECT_NE(message.find(part), std::string::npos) << message;
 }
 
 // `n` keypoints with random descriptors of `kind` (128 values; 32 bytes for binary).
