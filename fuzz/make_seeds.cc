@@ -131,7 +131,7 @@ int main(int argc, char** argv) {
       metadata.obfuscation = {{"method", "canny"}};
       metadata.features = {{"extractor", "sift"}};
       metadata.retrieval = {{"method", "none"}};
-      metadata.state = "complete";
+      metadata.state = MapState::kComplete;
       metadata.obscura_version = OBSCURA_VERSION;
       map.write_metadata(metadata);
       MapReference reference;

@@ -41,6 +41,8 @@ SCHEMES = {
     "original": ["--obfuscation", "original"],
     "segment": ["--obfuscation", "segment"],
     "segment-text": ["--obfuscation", "segment", "--set", "text-filter=1"],
+    "segment-xfeat": ["--obfuscation", "segment", "--features", "xfeat"],
+    "segment-text-xfeat": ["--obfuscation", "segment", "--set", "text-filter=1", "--features", "xfeat"],
 }
 # The bars of issue 19, as shares of the originals' recall.
 BARS = {"fine": 0.90, "coarse": 0.95}
