@@ -19,7 +19,7 @@ struct EvalArgs {
   std::string images, model, map_model, map, protocol = "leave-one-out", obfuscation, query_obfuscation, features = "sift";
   std::string retrieval = "vlad", retrieval_source = "original", retrieval_features = "rootsift";
   std::string thresholds = "0.05,1;0.25,2;1,5", out, shard = "0/1";
-  std::vector<std::string> settings, query_settings, feature_settings, retrieval_settings;
+  std::vector<std::string> settings, query_settings, feature_settings, retrieval_feature_settings, retrieval_settings;
   uint64_t seed = 0;
   int jobs = 1;
   int examples = 3;
@@ -140,6 +140,8 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
   eval->add_option("--retrieval-source", args->retrieval_source, "original or obfuscated")->capture_default_str();
   eval->add_option("--retrieval-features", args->retrieval_features, "Local features VLAD aggregates")
       ->capture_default_str();
+  eval->add_option("--retrieval-feature-set", args->retrieval_feature_settings,
+                   "Setting key=value of the retrieval features, e.g. max_size=640 (the client computes them on its phone)");
   eval->add_option("--retrieval-set", args->retrieval_settings, "VLAD option key=value");
   eval->add_option("--thresholds", args->thresholds, "Recall thresholds 'metres,degrees;...'")->capture_default_str();
   eval->add_option("--seed", args->seed, "Seed for obfuscation and retrieval training")->capture_default_str();
@@ -188,7 +190,8 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
     }
     options.features = feature_config_from_options(args->features, args->feature_settings);
     options.retrieval = retrieval_config_from_options(args->retrieval, args->retrieval_source,
-                                                      args->retrieval_features, args->retrieval_settings);
+                                                      args->retrieval_features, args->retrieval_feature_settings,
+                                                      args->retrieval_settings);
     options.localize = localize_options_from(args->localize);
     options.imports = query_imports_from(args->features, args->retrieval, args->imports);
     options.thresholds = args->thresholds;

@@ -20,7 +20,7 @@ namespace {
 struct MapBuildArgs {
   std::string images, model, obfuscation = "original", features = "sift", retrieval = "vlad";
   std::string retrieval_source = "original", retrieval_features = "rootsift", out, image_format = "auto", shard = "0/1";
-  std::vector<std::string> settings, feature_settings, retrieval_settings;
+  std::vector<std::string> settings, feature_settings, retrieval_feature_settings, retrieval_settings;
   uint64_t seed = 0;
   int jobs = 1;
 };
@@ -90,6 +90,8 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   build->add_option("--retrieval-features", args->retrieval_features, "Local features VLAD aggregates")
       ->capture_default_str();
+  build->add_option("--retrieval-feature-set", args->retrieval_feature_settings,
+                    "Setting key=value of the retrieval features, e.g. max_size=640 (the client computes them on its phone)");
   build->add_option("--retrieval-set", args->retrieval_settings, "VLAD option key=value (clusters, pca, ...)");
   build->add_option("--image-format", args->image_format, "Storage of obfuscated images: auto, jpg, png, bilevel-png, pbm-zst")
       ->capture_default_str();
@@ -105,7 +107,8 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
     options.obfuscation = scheme_from_options(args->obfuscation, args->settings, "--set");
     options.features = feature_config_from_options(args->features, args->feature_settings);
     options.retrieval = retrieval_config_from_options(args->retrieval, args->retrieval_source,
-                                                      args->retrieval_features, args->retrieval_settings);
+                                                      args->retrieval_features, args->retrieval_feature_settings,
+                                                      args->retrieval_settings);
     options.image_format = args->image_format;
     options.seed = args->seed;
     options.jobs = args->jobs;

@@ -19,7 +19,9 @@ FeatureConfig feature_config_from_options(const std::string& name, const std::ve
 }
 
 RetrievalConfig retrieval_config_from_options(const std::string& method, const std::string& source,
-                                              const std::string& extractor, const std::vector<std::string>& settings) {
+                                              const std::string& extractor,
+                                              const std::vector<std::string>& extractor_settings,
+                                              const std::vector<std::string>& settings) {
   RetrievalConfig config;
   // Imported global descriptors shortlist each query's references (QueryImportFiles), so
   // the map itself retrieves nothing.
@@ -27,6 +29,7 @@ RetrievalConfig retrieval_config_from_options(const std::string& method, const s
       hloc_file_option(method, "--retrieval") ? RetrievalMethod::kNone : parse_retrieval_method(method, "--retrieval");
   config.source = parse_retrieval_source(source, "--retrieval-source");
   config.extractor = extractor;
+  config.extractor_params = Params::parse(extractor_settings, "--retrieval-feature-set");
   config.params = Params::parse(settings, "--retrieval-set");
   return config;
 }

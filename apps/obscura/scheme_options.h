@@ -22,7 +22,9 @@ FeatureConfig feature_config_from_options(const std::string& name, const std::ve
 // `--retrieval vlad|none|hloc:FILE --retrieval-source original|obfuscated --retrieval-features NAME
 //  --retrieval-set key=value ...`.
 RetrievalConfig retrieval_config_from_options(const std::string& method, const std::string& source,
-                                              const std::string& extractor, const std::vector<std::string>& settings);
+                                              const std::string& extractor,
+                                              const std::vector<std::string>& extractor_settings,
+                                              const std::vector<std::string>& settings);
 
 // `--matches MATCHES.h5 --pairs PAIRS.txt`: hloc's matches for the queries.
 struct ImportArgs {

@@ -47,7 +47,7 @@ LoadedMap::LoadedMap(const std::filesystem::path& map_path, const std::filesyste
       fail("{}: map has VLAD retrieval but no vocabulary or descriptors", map_path.string());
     }
     vocabulary = deserialize_vlad_vocabulary(*vocabulary_blob, map_path.string());
-    retrieval_extractor = make_extractor(retrieval.extractor, {}, models_dir);
+    retrieval_extractor = make_extractor(retrieval.extractor, retrieval.extractor_params, models_dir);
     index = std::make_unique<RetrievalIndex>(deserialize_global_descriptors(*descriptors, map_path.string()));
   }
 }

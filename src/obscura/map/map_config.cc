@@ -14,11 +14,13 @@ nlohmann::json params_to_json(const Params& params) {
   return json;
 }
 
-Params params_from_json(const nlohmann::json& json, const char* context) {
-  if (!json.is_object()) fail("{}: \"params\" must be an object of strings", context);
+// The object `field` of `json` (absent: no settings).
+Params params_from_json(const nlohmann::json& json, const char* field, const char* context) {
+  const nlohmann::json settings = json.value(field, nlohmann::json::object());
+  if (!settings.is_object()) fail("{}: \"{}\" must be an object of strings", context, field);
   std::map<std::string, std::string> values;
-  for (const auto& [key, value] : json.items()) {
-    if (!value.is_string()) fail("{}: parameter '{}' must be a string", context, key);
+  for (const auto& [key, value] : settings.items()) {
+    if (!value.is_string()) fail("{}: \"{}\" parameter '{}' must be a string", context, field, key);
     values[key] = value.get<std::string>();
   }
   return Params(values);
@@ -65,7 +67,7 @@ nlohmann::json FeatureConfig::to_json() const {
 FeatureConfig FeatureConfig::from_json(const nlohmann::json& json) {
   FeatureConfig config;
   config.extractor = string_field(json, "extractor", "map features");
-  config.params = params_from_json(json.value("params", nlohmann::json::object()), "map features");
+  config.params = params_from_json(json, "params", "map features");
   return config;
 }
 
@@ -91,6 +93,7 @@ nlohmann::json RetrievalConfig::to_json() const {
   return {{"method", retrieval_method_name(method)},
           {"source", retrieval_source_name(source)},
           {"extractor", extractor},
+          {"extractor_params", params_to_json(extractor_params)},
           {"params", params_to_json(params)}};
 }
 
@@ -99,7 +102,9 @@ RetrievalConfig RetrievalConfig::from_json(const nlohmann::json& json) {
   config.method = parse_retrieval_method(string_field(json, "method", "map retrieval"), "map retrieval method");
   config.source = parse_retrieval_source(string_field(json, "source", "map retrieval"), "map retrieval source");
   config.extractor = string_field(json, "extractor", "map retrieval");
-  config.params = params_from_json(json.value("params", nlohmann::json::object()), "map retrieval");
+  // Maps built before the setting existed used the extractor's defaults.
+  config.extractor_params = params_from_json(json, "extractor_params", "map retrieval");
+  config.params = params_from_json(json, "params", "map retrieval");
   return config;
 }
 

@@ -50,6 +50,9 @@ struct RetrievalConfig {
   RetrievalMethod method = RetrievalMethod::kVlad;
   RetrievalSource source = RetrievalSource::kOriginal;
   std::string extractor = "rootsift";  // local features VLAD aggregates
+  // Settings of that extractor (max_size, max_keypoints, ...). The client computes the
+  // query's descriptor on its phone with exactly these, so they are part of the map.
+  Params extractor_params;
   Params params;
 
   nlohmann::json to_json() const;

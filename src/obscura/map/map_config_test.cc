@@ -23,5 +23,20 @@ TEST(MapConfig, RetrievalSettingsRoundTripThroughTheirNames) {
   EXPECT_THROW(parse_retrieval_source("canny"), Error);
 }
 
+TEST(MapConfig, RetrievalExtractorSettingsAreStoredAndOldMapsReadAsTheDefaults) {
+  RetrievalConfig config;
+  config.extractor_params.set("max_size", "640");
+  const RetrievalConfig back = RetrievalConfig::from_json(config.to_json());
+  EXPECT_EQ(back.extractor_params.get_int("max_size", 0), 640);
+
+  nlohmann::json old_map = RetrievalConfig{}.to_json();
+  old_map.erase("extractor_params");
+  EXPECT_TRUE(RetrievalConfig::from_json(old_map).extractor_params.values().empty());
+
+  nlohmann::json bad = config.to_json();
+  bad["extractor_params"] = "max_size=640";
+  EXPECT_THROW(RetrievalConfig::from_json(bad), Error);
+}
+
 }  // namespace
 }  // namespace obscura

@@ -51,8 +51,8 @@ QueryEncoder::QueryEncoder(const MapInfo& map, const std::optional<std::string>&
   if (map.client_computes_descriptor) {
     if (!vocabulary) fail("the map retrieves with descriptors of original photos, but no vocabulary was given");
     impl_->vocabulary = deserialize_vlad_vocabulary(*vocabulary, "the server's vocabulary");
-    // As the localizer builds it: the map's retrieval extractor with its defaults.
-    impl_->retrieval_extractor = make_extractor(map.retrieval.extractor, {}, models_dir);
+    // As the localizer builds it: the map's retrieval extractor with the map's settings.
+    impl_->retrieval_extractor = make_extractor(map.retrieval.extractor, map.retrieval.extractor_params, models_dir);
     impl_->describe_sent_photo = map.scheme.method == "original";
   }
 }

@@ -107,7 +107,7 @@ TEST(QueryEncoder, DescribesTheSentPhotoForTheOriginalScheme) {
   const EncodedQuery query = encoder.encode(photo, name, 0);
   EXPECT_EQ(query.format, ImageFormat::jpg);
   const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*vocabulary_blob, "test");
-  const auto root_sift = make_extractor(info.retrieval.extractor, {}, testing::shared_models_dir());
+  const auto root_sift = make_extractor(info.retrieval.extractor, info.retrieval.extractor_params, testing::shared_models_dir());
   ASSERT_TRUE(query.global_descriptor.has_value());
   EXPECT_EQ(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(decode_image(query.image))));
   EXPECT_NE(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(photo)));
