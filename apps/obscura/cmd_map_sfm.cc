@@ -21,6 +21,9 @@ namespace {
 struct SfmArgs {
   std::string images, obfuscation = "original", out, workspace;
   std::vector<std::string> settings;
+  std::string feature_source = "auto", features = "sift";
+  std::vector<std::string> feature_settings;
+  ImagePairOptions pairs;
   ColmapOptions colmap;
   std::string vocab_tree;
   uint64_t seed = 0;
@@ -53,8 +56,10 @@ void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global) {
   CLI::App* sfm = map->add_subcommand(
       "sfm",
       "Reconstruct a scene from its OBFUSCATED images with COLMAP (the `colmap` program, CPU): obfuscate each photo, "
-      "extract and match SIFT features, run incremental mapping, and write the largest reconstruction as a COLMAP "
-      "text model named by the original image names. Align it to ground truth with `map align`.");
+      "extract and match features (COLMAP's SIFT, or for two-valued images such as segment borders and edges "
+      "Obscura's own features and matches, imported into COLMAP's database and verified by COLMAP), run incremental "
+      "mapping, and write the largest reconstruction as a COLMAP text model named by the original image names. "
+      "Align it to ground truth with `map align`.");
   sfm->add_option("--images", sfm_args->images, "Folder of the original photos")->required();
   sfm->add_option("--obfuscation", sfm_args->obfuscation, "Obfuscation method (see obscura obfuscate --list)")
       ->capture_default_str();
@@ -63,14 +68,31 @@ void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global) {
       ->required();
   sfm->add_option("--workspace", sfm_args->workspace,
                   "Folder for the obfuscated images, COLMAP's database and log (default: OUT.work)");
+  sfm->add_option("--sfm-features", sfm_args->feature_source,
+                  "auto (Obscura's features when every obfuscated image is two-valued, else COLMAP's SIFT), colmap or "
+                  "obscura")
+      ->capture_default_str();
+  sfm->add_option("--features", sfm_args->features,
+                  "With Obscura's features: the extractor (sift, rootsift, akaze, orb, xfeat), as `map build --features`")
+      ->capture_default_str();
+  sfm->add_option("--feature-set", sfm_args->feature_settings,
+                  "With Obscura's features: extractor option key=value (repeatable), as `map build --feature-set`");
+  sfm->add_option("--obscura-exhaustive-max-images", sfm_args->pairs.exhaustive_max_images,
+                  "With Obscura's features: every pair is matched up to this many images, above that a VLAD shortlist")
+      ->capture_default_str();
+  sfm->add_option("--obscura-pairs-per-image", sfm_args->pairs.neighbors,
+                  "With Obscura's features above --obscura-exhaustive-max-images: images each image is matched with")
+      ->capture_default_str();
   sfm->add_option("--camera-model", sfm_args->colmap.camera_model, "COLMAP camera model")->capture_default_str();
   sfm->add_option("--camera-params", sfm_args->colmap.camera_params,
                   "Known intrinsics, COLMAP's comma-separated parameters of --camera-model (PINHOLE: fx,fy,cx,cy)");
+  sfm->add_flag("--fix-intrinsics", sfm_args->colmap.fix_intrinsics,
+                "Keep the --camera-params intrinsics fixed in bundle adjustment (a calibrated camera)");
   sfm->add_flag("--single-camera", sfm_args->colmap.single_camera, "All images share one camera");
   sfm->add_option("--max-image-size", sfm_args->colmap.max_image_size,
                   "Long side SIFT runs at (0: COLMAP's default); poses stay at full resolution")
       ->capture_default_str();
-  sfm->add_option("--max-features", sfm_args->colmap.max_num_features, "SIFT features per image")
+  sfm->add_option("--max-features", sfm_args->colmap.max_num_features, "COLMAP's SIFT: features per image")
       ->capture_default_str();
   sfm->add_option("--matcher", sfm_args->colmap.matcher,
                   "auto (exhaustive up to --exhaustive-max-images, then vocab_tree with --vocab-tree or sequential), "
@@ -98,18 +120,27 @@ void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global) {
     options.models_dir = models_dir(global.models_dir);
     options.seed = sfm_args->seed;
     options.jobs = sfm_args->jobs;
+    options.feature_source = sfm_args->feature_source;
+    options.features = feature_config_from_options(sfm_args->features, sfm_args->feature_settings);
+    options.pairs = sfm_args->pairs;
+    options.pairs.seed = sfm_args->seed;
     Progress progress("obfuscate", 0, global.quiet);
     ObfuscatedSfmProgress callbacks;
     callbacks.obfuscated = [&](size_t done, size_t total) {
       progress.report(done, total);
     };
     callbacks.step = [&](const std::string& step) {
-      if (!global.quiet) std::fprintf(stderr, "colmap: %s\n", step.c_str());
+      if (!global.quiet) std::fprintf(stderr, "sfm: %s\n", step.c_str());
     };
-    const ColmapRunSummary summary = reconstruct_obfuscated(options, sfm_args->out, callbacks);
-    std::printf("model %s: %d of %d images registered (%s matching; %d reconstruction%s, the largest kept)\n",
-                sfm_args->out.c_str(), summary.registered, summary.images, summary.matcher.c_str(), summary.models,
-                summary.models == 1 ? "" : "s");
+    const ObfuscatedSfmSummary summary = reconstruct_obfuscated(options, sfm_args->out, callbacks);
+    if (summary.feature_source == "obscura") {
+      std::printf("features %s; %d pairs matched, %lld matches; COLMAP verified %d pairs, %lld inlier matches\n",
+                  summary.features.c_str(), summary.pairs, static_cast<long long>(summary.database.matches),
+                  summary.database.verified_pairs, static_cast<long long>(summary.database.inlier_matches));
+    }
+    std::printf("model %s: %d of %d images registered (%s features, %s matching; %d reconstruction%s, the largest kept)\n",
+                sfm_args->out.c_str(), summary.registered, summary.images, summary.feature_source.c_str(),
+                summary.matcher.c_str(), summary.models, summary.models == 1 ? "" : "s");
   });
 
   auto align_args = std::make_shared<AlignArgs>();

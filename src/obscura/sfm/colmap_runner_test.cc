@@ -45,6 +45,9 @@ TEST(ColmapRunner, OptionsAreChecked) {
   options = {};
   options.threads = 0;
   EXPECT_THROW(options.check(), Error);
+  options = {};
+  options.fix_intrinsics = true;
+  EXPECT_NE(error_of([&] { options.check(); }).find("--fix-intrinsics needs"), std::string::npos);
 }
 
 TEST(ColmapRunner, AutoMatcherIsExhaustiveForSmallScenes) {
@@ -80,22 +83,72 @@ TEST(ColmapRunner, MissingProgramIsAClearError) {
   EXPECT_NE(default_message.find("'colmap' was not found on PATH"), std::string::npos) << default_message;
 }
 
+// The options of COLMAP 3.8's feature_extractor, exhaustive_matcher and mapper that
+// the SIFT path passes, as `colmap COMMAND -h` lists them; `extraction` is the prefix
+// SIFT's options have.
+std::string help_listing(const std::string& extraction) {
+  std::string listing;
+  for (const std::string& option : std::vector<std::string>{"--database_path", "--image_path", "--output_path", "--ImageReader.camera_model", "--ImageReader.single_camera",
+        "--" + extraction + ".use_gpu", "--" + extraction + ".num_threads", "--" + extraction + ".max_num_features",
+        "--SiftMatching.use_gpu", "--SiftMatching.num_threads", "--Mapper.num_threads", "--Mapper.min_num_matches"}) {
+    listing += "  " + option + " arg\n";
+  }
+  return listing;
+}
+
+// A stand-in for `colmap` that answers -h with `listing` and fails every step.
+fs::path fake_colmap(const fs::path& dir, const std::string& listing) {
+  const fs::path fake = dir / "fake-colmap";
+  std::ofstream(fake) << "#!/bin/sh\nif [ \"$2\" = -h ]; then\ncat <<'EOF'\n" << listing
+                      << "EOF\nexit 0\nfi\necho \"$1 started\"\necho '  ERROR: no good pair found'\necho\nexit 3\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  return fake;
+}
+
 // A step that fails ends the run with a one-line reason: the last line COLMAP logged.
 TEST(ColmapRunner, FailingStepReportsTheLastLogLine) {
   const fs::path dir = testing::temp_dir("colmap_failing");
   fs::create_directories(dir / "images");
   std::ofstream(dir / "images" / "a.jpg") << "x";
   std::ofstream(dir / "images" / "b.jpg") << "x";
-  const fs::path fake = dir / "fake-colmap";
-  std::ofstream(fake) << "#!/bin/sh\necho \"$1 started\"\necho '  ERROR: no good pair found'\necho\nexit 3\n";
-  fs::permissions(fake, fs::perms::owner_all);
   ColmapOptions options;
-  options.executable = fake.string();
+  options.executable = fake_colmap(dir, help_listing("SiftExtraction")).string();
   const std::string message =
       error_of([&] { run_colmap_reconstruction(dir / "images", dir / "work", dir / "out", options); });
   EXPECT_EQ(message, "colmap feature_extractor failed (exit status 3): ERROR: no good pair found (log: " +
                          (dir / "work" / "colmap.log").string() + ")");
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// A COLMAP whose options were renamed (FeatureExtraction.* after 3.8) is refused before
+// any step runs, naming each option it lacks.
+TEST(ColmapRunner, RenamedOptionsAreRefusedBeforeAnyStep) {
+  const fs::path dir = testing::temp_dir("colmap_renamed");
+  fs::create_directories(dir / "images");
+  std::ofstream(dir / "images" / "a.jpg") << "x";
+  std::ofstream(dir / "images" / "b.jpg") << "x";
+  ColmapOptions options;
+  options.executable = fake_colmap(dir, help_listing("FeatureExtraction")).string();
+  const std::string message =
+      error_of([&] { run_colmap_reconstruction(dir / "images", dir / "work", dir / "out", options); });
+  EXPECT_NE(message.find("lacks options feature_extractor --SiftExtraction.use_gpu, feature_extractor "
+                         "--SiftExtraction.num_threads, feature_extractor --SiftExtraction.max_num_features:"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("COLMAP 3.8"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(dir / "work" / "colmap.log"));  // no step ran
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// The installed COLMAP knows every option either path passes.
+TEST(ColmapRunner, InstalledColmapHasTheOptionsUsed) {
+  if (find_executable("colmap").empty()) GTEST_SKIP() << "colmap is not installed (Debian package colmap)";
+  ColmapOptions options;
+  options.camera_params = "1379.7,1382,760.6,503.7";
+  options.camera_model = "PINHOLE";
+  options.fix_intrinsics = true;
+  options.max_image_size = 800;
+  EXPECT_NO_THROW(check_colmap_installation(options, testing::temp_dir("colmap_installed")));
 }
 
 TEST(ColmapRunner, TooFewImagesIsAnErrorBeforeColmapRuns) {
