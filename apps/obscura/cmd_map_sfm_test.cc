@@ -32,6 +32,25 @@ TEST(MapSfmCli, WithoutColmapOnPathFailsWithAClearReason) {
   EXPECT_FALSE(fs::exists(dir / "sparse.work" / "images"));  // nothing obfuscated in vain
 }
 
+// Settings that cannot work are refused with one line before anything is obfuscated.
+TEST(MapSfmCli, BadFeatureSettingsAreRefusedBeforeAnyWork) {
+  OBSCURA_REQUIRE_DATA();
+  const fs::path dir = testing::temp_dir("map_sfm_bad_features");
+  const std::string base = cli() + " map sfm --images " + shell_quote((testing::fountain_dir() / "images").string()) +
+                           " --obfuscation segment --out " + shell_quote((dir / "sparse").string());
+  for (const auto& [arguments, reason] : std::vector<std::pair<std::string, std::string>>{
+           {" --sfm-features sift", "--sfm-features: expected auto, colmap or obscura, got 'sift'"},
+           {" --features hloc:" + shell_quote((dir / "f.h5").string()), "imported (hloc) features are not supported"},
+           {" --fix-intrinsics", "--fix-intrinsics needs the intrinsics as --camera-params"},
+           {" --obscura-pairs-per-image 0", "--obscura-pairs-per-image: expected >= 1, got 0"}}) {
+    const auto run = run_command(base + arguments);
+    EXPECT_EQ(run.exit_code, 1) << arguments << ": " << run.output;
+    EXPECT_NE(run.output.find(reason), std::string::npos) << arguments << ": " << run.output;
+    EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
+    EXPECT_FALSE(fs::exists(dir / "sparse.work" / "images"));
+  }
+}
+
 TEST(MapSfmCli, AlignReportsErrorsAndWritesTheAlignedModel) {
   OBSCURA_REQUIRE_DATA();
   const fs::path dir = testing::temp_dir("map_align_cli");
@@ -77,6 +96,10 @@ TEST(MapSfmCli, HelpListsTheOptions) {
   EXPECT_EQ(sfm.exit_code, 0);
   EXPECT_NE(sfm.output.find("--obfuscation"), std::string::npos);
   EXPECT_NE(sfm.output.find("--max-image-size"), std::string::npos);
+  for (const char* option : {"--sfm-features", "--features", "--feature-set", "--fix-intrinsics",
+                             "--obscura-exhaustive-max-images", "--obscura-pairs-per-image"}) {
+    EXPECT_NE(sfm.output.find(option), std::string::npos) << option;
+  }
   const auto align = run_command(cli() + " map align --help");
   EXPECT_EQ(align.exit_code, 0);
   EXPECT_NE(align.output.find("--reference"), std::string::npos);

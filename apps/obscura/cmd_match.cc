@@ -13,6 +13,7 @@
 #include "obscura/features/matcher.h"
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
+#include "obscura/map/hloc_export.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
@@ -30,6 +31,7 @@ struct MatchArguments {
   std::string image_a, image_b;
   std::string out;
   std::string model;
+  std::string export_dir;
   double threshold = 2.0;
   bool json = false;
   std::string obfuscation;    // scheme for both images ("" / "original": none)
@@ -65,8 +67,13 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
   if (args.threshold <= 0) fail("--threshold must be > 0, got {}", args.threshold);
   const ImageFormat format = output_format(args.out);
 
-  const auto extractor = make_extractor(args.extractor, Params::parse(args.extractor_params, "--set"),
-                                        models_dir(global.models_dir));
+  const Params extractor_params = Params::parse(args.extractor_params, "--set");
+  const auto extractor = make_extractor(args.extractor, extractor_params, models_dir(global.models_dir));
+  const std::string name_a = fs::path(args.image_a).filename().string();
+  const std::string name_b = fs::path(args.image_b).filename().string();
+  if (!args.export_dir.empty() && name_a == name_b) {
+    fail("--export-h5: both images are named {}; hloc's files name images by file name", name_a);
+  }
   const MatcherOptions options = MatcherOptions::from_params(
       Params::parse(args.matcher_params, "--match"), MatcherOptions::for_extractor(args.extractor));
   cv::Mat image_a = read_input(args.image_a);
@@ -104,6 +111,17 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
     }
   }
 
+  if (!args.export_dir.empty()) {
+    HlocExport data;
+    const FeatureConfig config{args.extractor, extractor_params};
+    data.features = {{name_a, features_a}, {name_b, features_b}};
+    data.uncertainty = {{name_a, hloc_keypoint_uncertainty(config, image_a.size())},
+                        {name_b, hloc_keypoint_uncertainty(config, image_b.size())}};
+    data.pairs = {{name_a, name_b}};
+    data.matches = {{name_a, name_b, features_a.size(), matches}};
+    write_hloc_export(args.export_dir, data);
+  }
+
   const cv::Mat canvas = draw_matches(image_a, features_a, image_b, features_b, matches, verdicts);
   write_image(args.out, canvas, format);
 
@@ -119,6 +137,7 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
                              {"extract_ms_per_image", extract_ms},
                              {"match_ms", match_ms},
                              {"out", args.out}};
+    if (!args.export_dir.empty()) report["export_h5"] = args.export_dir;
     if (!args.model.empty()) {
       report["threshold_px"] = args.threshold;
       report["consistent"] = consistent;
@@ -140,6 +159,9 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
                   matches.empty() ? 0.0 : 100.0 * consistent / matches.size());
     }
     std::printf("wrote %s\n", args.out.c_str());
+    if (!args.export_dir.empty()) {
+      std::printf("wrote %s/features.h5, matches.h5, pairs.txt (as hloc reads them)\n", args.export_dir.c_str());
+    }
   }
 }
 
@@ -167,6 +189,9 @@ void add_match_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("IMAGE_B", args->image_b, "Second image")->required();
   cmd->add_option("--out", args->out, "Visualisation to write (.jpg or .png)")->required();
   cmd->add_option("--model", args->model, "COLMAP sparse model folder with both images' poses");
+  cmd->add_option("--export-h5", args->export_dir,
+                  "Also write DIR/features.h5 (descriptors L2-normalised, scales, oris, keypoint uncertainty), "
+                  "DIR/matches.h5 and DIR/pairs.txt for hloc, images named by file name");
   cmd->add_option("--threshold", args->threshold, "Sampson error in px below which a match is correct")
       ->capture_default_str();
   cmd->add_option("--obfuscation", args->obfuscation,

@@ -9,6 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli_test_support.h"
+#include "obscura/features/hloc_h5.h"
+#include "obscura/features/hloc_pairs.h"
 #include "obscura/testing/testing.h"
 
 namespace obscura {
@@ -44,6 +46,41 @@ TEST(MatchCommand, CountsGroundTruthConsistentMatchesAsJson) {
   const cv::Mat image = cv::imread(out.string());
   ASSERT_FALSE(image.empty());
   EXPECT_EQ(image.cols, 2400);  // both 1536-px images side by side, scaled to the maximum width
+}
+
+// --export-h5 writes what was matched as hloc reads it: the two images' features, the
+// pair in pairs.txt and its matches, all counts as reported.
+TEST(MatchCommand, ExportsFeaturesAndMatchesForHloc) {
+  OBSCURA_REQUIRE_DATA();
+  const auto scene = testing::shared_data_dir() / "strecha" / "fountain-P11";
+  const auto dir = testing::temp_dir("match_command_h5");
+  const CliRun run = run_cli("-q match --features sift --set max_size=768 --json --obfuscation segment " +
+                             (scene / "images" / "0004.jpg").string() + " " + (scene / "images" / "0005.jpg").string() +
+                             " --out " + (dir / "viz.png").string() + " --export-h5 " + (dir / "h5").string());
+  ASSERT_EQ(run.code, 0) << run.output;
+  const nlohmann::json report = nlohmann::json::parse(run.output);
+  EXPECT_EQ(report["export_h5"], (dir / "h5").string());
+  EXPECT_EQ(list_hloc_features(dir / "h5" / "features.h5"), (std::vector<std::string>{"0004.jpg", "0005.jpg"}));
+  const Features a = read_hloc_features(dir / "h5" / "features.h5", "0004.jpg");
+  const Features b = read_hloc_features(dir / "h5" / "features.h5", "0005.jpg");
+  EXPECT_EQ(a.size(), report["keypoints_a"].get<size_t>());
+  EXPECT_EQ(b.size(), report["keypoints_b"].get<size_t>());
+  EXPECT_NEAR(cv::norm(a.descriptors.row(0)), 1.0, 1e-5);  // L2-normalised for hloc's matchers
+  const std::vector<Match> matches =
+      read_hloc_matches(dir / "h5" / "matches.h5", "0004.jpg", "0005.jpg", a.size(), b.size());
+  EXPECT_EQ(matches.size(), report["matches"].get<size_t>());
+  EXPECT_GT(matches.size(), 50u);
+  const HlocPairs pairs = read_hloc_pairs(dir / "h5" / "pairs.txt");
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs.begin()->first, "0004.jpg");
+  EXPECT_EQ(pairs.begin()->second, (std::vector<std::string>{"0005.jpg"}));
+
+  const CliRun same = run_cli("match " + (scene / "images" / "0004.jpg").string() + " " +
+                              (scene / "images" / "0004.jpg").string() + " --out " + (dir / "v.png").string() +
+                              " --export-h5 " + (dir / "same").string());
+  EXPECT_EQ(same.code, 1);
+  EXPECT_NE(same.output.find("both images are named 0004.jpg"), std::string::npos) << same.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "same"));
 }
 
 TEST(MatchCommand, MatchesObfuscatedImages) {

@@ -13,15 +13,6 @@ namespace obscura {
 namespace fs = std::filesystem;
 namespace {
 
-// The downscaling the extractor applied before detecting (hloc's uncertainty is its
-// 1 px detection noise in the original image's pixels); 1 for imported features.
-double extraction_scale(const FeatureConfig& config, const Camera& camera) {
-  if (config.imported_file()) return 1.0;
-  const int max_size = ExtractionOptions::from_params(config.params, {}).max_size;
-  const int longer = std::max(camera.width, camera.height);
-  return max_size > 0 && longer > max_size ? static_cast<double>(longer) / max_size : 1.0;
-}
-
 std::vector<std::string> shortlist(const LoadedMap& map, size_t reference, int count) {
   const std::string& name = map.references[reference].name;
   std::vector<std::string> names;
@@ -44,6 +35,24 @@ std::vector<std::string> shortlist(const LoadedMap& map, size_t reference, int c
 
 }  // namespace
 
+double hloc_keypoint_uncertainty(const FeatureConfig& config, cv::Size size) {
+  if (config.imported_file()) return 1.0;
+  const int max_size = ExtractionOptions::from_params(config.params, {}).max_size;
+  const int longer = std::max(size.width, size.height);
+  return max_size > 0 && longer > max_size ? static_cast<double>(longer) / max_size : 1.0;
+}
+
+void write_hloc_export(const fs::path& out_dir, const HlocExport& data) {
+  fs::create_directories(out_dir);
+  HlocFeatureWriteOptions write;
+  write.normalize_descriptors = true;
+  write.keypoint_geometry = true;
+  write.uncertainty = data.uncertainty;
+  write_hloc_features(out_dir / "features.h5", data.features, write);
+  write_hloc_pairs(out_dir / "pairs.txt", data.pairs);
+  write_hloc_matches(out_dir / "matches.h5", data.matches);
+}
+
 void HlocExportOptions::check() const {
   if (pairs_per_reference < 1) fail("pairs_per_reference: expected at least 1, got {}", pairs_per_reference);
 }
@@ -53,36 +62,29 @@ HlocExportSummary export_map_for_hloc(const fs::path& map_path, const fs::path& 
   options.check();
   const LoadedMap map(map_path, models_dir);
   const FeatureConfig config = FeatureConfig::from_json(map.metadata.features);
-  fs::create_directories(out_dir);
 
-  std::map<std::string, Features> features;
-  HlocFeatureWriteOptions write;
-  write.normalize_descriptors = true;
-  write.keypoint_geometry = true;
+  HlocExport data;
   for (const LoadedReference& reference : map.references) {
-    features[reference.name] = reference.features;
-    write.uncertainty[reference.name] = extraction_scale(config, reference.camera);
+    data.features[reference.name] = reference.features;
+    data.uncertainty[reference.name] =
+        hloc_keypoint_uncertainty(config, cv::Size(reference.camera.width, reference.camera.height));
   }
-  write_hloc_features(out_dir / "features.h5", features, write);
-
-  std::vector<std::pair<std::string, std::string>> pairs;
-  std::vector<HlocPairMatches> matches;
   std::set<std::pair<std::string, std::string>> matched;
   MatcherOptions matcher = map.matcher;
   matcher.top_n = 0;
   for (size_t i = 0; i < map.references.size(); ++i) {
     const LoadedReference& reference = map.references[i];
     for (const std::string& other : shortlist(map, i, options.pairs_per_reference)) {
-      pairs.emplace_back(reference.name, other);
+      data.pairs.emplace_back(reference.name, other);
       if (matched.count({other, reference.name}) || !matched.insert({reference.name, other}).second) continue;
       const Features& other_features = map.references[map.index_of.at(other)].features;
-      matches.push_back({reference.name, other, reference.features.size(),
-                         match_features(reference.features, other_features, matcher)});
+      data.matches.push_back({reference.name, other, reference.features.size(),
+                              match_features(reference.features, other_features, matcher)});
     }
   }
-  write_hloc_pairs(out_dir / "pairs.txt", pairs);
-  write_hloc_matches(out_dir / "matches.h5", matches);
-  return {static_cast<int>(features.size()), static_cast<int>(pairs.size()), static_cast<int>(matches.size())};
+  write_hloc_export(out_dir, data);
+  return {static_cast<int>(data.features.size()), static_cast<int>(data.pairs.size()),
+          static_cast<int>(data.matches.size())};
 }
 
 }  // namespace obscura

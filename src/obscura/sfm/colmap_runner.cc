@@ -169,13 +169,15 @@ std::vector<ColmapCommand> import_commands(const ColmapOptions& options, const f
       "--match_type", "pairs", "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads",
       std::to_string(options.threads), "--SiftMatching.max_num_trials", "20000", "--SiftMatching.min_inlier_ratio",
       "0.1", "--SiftMatching.min_num_inliers", std::to_string(options.min_num_matches)};
-  // Registration as loose as the verification: with COLMAP's defaults (30 inliers, a
-  // ratio of 0.25) the end images of fountain-P11's segment borders do not register,
-  // and the 9-image model is then discarded as smaller than min_model_size (10).
+  // Registration as loose as the verification, and points seen in two images only kept
+  // for it: segment-border matches form short tracks. With COLMAP's defaults (30 inliers,
+  // an inlier ratio of 0.25, two-view tracks ignored) fountain-P11's end images do not
+  // register, and the 9-image model is then discarded as smaller than min_model_size (10).
   ColmapCommand map = mapper_command(options, images_dir, work);
   map.arguments.insert(map.arguments.end(),
                        {"--Mapper.abs_pose_min_num_inliers", std::to_string(options.min_num_matches),
-                        "--Mapper.abs_pose_min_inlier_ratio", "0.1", "--Mapper.min_model_size", "3"});
+                        "--Mapper.abs_pose_min_inlier_ratio", "0.1", "--Mapper.tri_ignore_two_view_tracks", "0",
+                        "--Mapper.min_model_size", "3"});
   return {{"features", import}, {"verification", verify}, map};
 }
 
