@@ -73,7 +73,8 @@ void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global) {
                   "obscura")
       ->capture_default_str();
   sfm->add_option("--features", sfm_args->features,
-                  "With Obscura's features: the extractor (sift, rootsift, akaze, orb, xfeat), as `map build --features`")
+                  "With Obscura's features: the extractor (sift, rootsift, akaze, orb, xfeat), as "
+                  "`map build --features`")
       ->capture_default_str();
   sfm->add_option("--feature-set", sfm_args->feature_settings,
                   "With Obscura's features: extractor option key=value (repeatable), as `map build --feature-set`");
@@ -138,7 +139,8 @@ void add_map_sfm_commands(CLI::App* map, const GlobalOptions& global) {
                   summary.features.c_str(), summary.pairs, static_cast<long long>(summary.database.matches),
                   summary.database.verified_pairs, static_cast<long long>(summary.database.inlier_matches));
     }
-    std::printf("model %s: %d of %d images registered (%s features, %s matching; %d reconstruction%s, the largest kept)\n",
+    std::printf("model %s: %d of %d images registered (%s features, %s matching; %d reconstruction%s, the "
+                "largest kept)\n",
                 sfm_args->out.c_str(), summary.registered, summary.images, summary.feature_source.c_str(),
                 summary.matcher.c_str(), summary.models, summary.models == 1 ? "" : "s");
   });

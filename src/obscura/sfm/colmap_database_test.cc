@@ -60,7 +60,8 @@ TEST_F(ColmapDatabaseTest, KeypointsAndMatchesReadBackWithColmapPairIds) {
   };
   write_colmap_keypoints_and_matches(database_, keypoints_, pairs);
 
-  EXPECT_EQ(read_colmap_image_ids(database_), (std::map<std::string, int64_t>{{"a.png", 5}, {"b.png", 2}, {"sub/c.png", 9}}));
+  EXPECT_EQ(read_colmap_image_ids(database_),
+            (std::map<std::string, int64_t>{{"a.png", 5}, {"b.png", 2}, {"sub/c.png", 9}}));
   const ColmapDatabaseSummary summary = read_colmap_database_summary(database_);
   EXPECT_EQ(summary.images, 3);
   EXPECT_EQ(summary.cameras, 1);

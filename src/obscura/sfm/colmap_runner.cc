@@ -58,7 +58,8 @@ struct ColmapWorkspace {
 
   void clear() const {
     fs::create_directories(root);
-    for (const fs::path& stale : {database, root / "database.db-shm", root / "database.db-wal", sparse, empty_features, pairs}) {
+    for (const fs::path& stale :
+         {database, root / "database.db-shm", root / "database.db-wal", sparse, empty_features, pairs}) {
       fs::remove_all(stale);
     }
     fs::create_directories(sparse);
@@ -68,7 +69,9 @@ struct ColmapWorkspace {
 std::vector<std::string> image_reader_arguments(const ColmapOptions& options) {
   std::vector<std::string> arguments = {"--ImageReader.camera_model", options.camera_model,
                                         "--ImageReader.single_camera", options.single_camera ? "1" : "0"};
-  if (!options.camera_params.empty()) arguments.insert(arguments.end(), {"--ImageReader.camera_params", options.camera_params});
+  if (!options.camera_params.empty()) {
+    arguments.insert(arguments.end(), {"--ImageReader.camera_params", options.camera_params});
+  }
   return arguments;
 }
 

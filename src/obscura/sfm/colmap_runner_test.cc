@@ -88,9 +88,11 @@ TEST(ColmapRunner, MissingProgramIsAClearError) {
 // SIFT's options have.
 std::string help_listing(const std::string& extraction) {
   std::string listing;
-  for (const std::string& option : std::vector<std::string>{"--database_path", "--image_path", "--output_path", "--ImageReader.camera_model", "--ImageReader.single_camera",
-        "--" + extraction + ".use_gpu", "--" + extraction + ".num_threads", "--" + extraction + ".max_num_features",
-        "--SiftMatching.use_gpu", "--SiftMatching.num_threads", "--Mapper.num_threads", "--Mapper.min_num_matches"}) {
+  const std::vector<std::string> options = {
+      "--database_path", "--image_path", "--output_path", "--ImageReader.camera_model", "--ImageReader.single_camera",
+      "--" + extraction + ".use_gpu", "--" + extraction + ".num_threads", "--" + extraction + ".max_num_features",
+      "--SiftMatching.use_gpu", "--SiftMatching.num_threads", "--Mapper.num_threads", "--Mapper.min_num_matches"};
+  for (const std::string& option : options) {
     listing += "  " + option + " arg\n";
   }
   return listing;
