@@ -107,10 +107,36 @@ TEST(QueryEncoder, DescribesTheSentPhotoForTheOriginalScheme) {
   const EncodedQuery query = encoder.encode(photo, name, 0);
   EXPECT_EQ(query.format, ImageFormat::jpg);
   const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*vocabulary_blob, "test");
-  const auto root_sift = make_extractor(info.retrieval.extractor, info.retrieval.extractor_params, testing::shared_models_dir());
+  const auto root_sift =
+      make_extractor(info.retrieval.extractor, info.retrieval.extractor_params, testing::shared_models_dir());
   ASSERT_TRUE(query.global_descriptor.has_value());
   EXPECT_EQ(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(decode_image(query.image))));
   EXPECT_NE(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(photo)));
+}
+
+// A map whose retrieval features have their own settings (a downscaled photo): the client
+// describes the photo with those settings, as the map's references were described.
+TEST(QueryEncoder, DescribesThePhotoWithTheMapsRetrievalFeatureSettings) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  const testing::SmallFountain& scene = testing::small_fountain();
+  const Localizer localizer(scene.map("canny"), {testing::shared_models_dir(), std::nullopt});
+  MapInfo info;
+  info.scheme = localizer.query_scheme();
+  info.retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
+  info.retrieval.extractor_params.set("max_size", "160");
+  info.client_computes_descriptor = true;
+  const auto vocabulary_blob = MapDatabase::open(scene.map("canny")).get_blob("vlad_vocabulary");
+  ASSERT_TRUE(vocabulary_blob.has_value());
+  const QueryEncoder encoder(info, vocabulary_blob, testing::shared_models_dir());
+  const cv::Mat photo = read_image(scene.image(scene.queries[0]));
+  const EncodedQuery query = encoder.encode(photo, scene.queries[0], 0);
+  ASSERT_TRUE(query.global_descriptor.has_value());
+  const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*vocabulary_blob, "test");
+  const auto downscaled =
+      make_extractor(info.retrieval.extractor, info.retrieval.extractor_params, testing::shared_models_dir());
+  EXPECT_EQ(*query.global_descriptor, vlad_encode(vocabulary, downscaled->extract(photo)));
+  EXPECT_NE(*query.global_descriptor, *localizer.global_descriptor(photo));
 }
 
 }  // namespace
