@@ -3,7 +3,8 @@
 against the originals with the same solver and seed.
 
 Usage: scripts/accuracy_protocol.py OUT [--scenes fountain-P11 herzjesu-P25 lund]
-           [--schemes original segment segment-text] [--solvers e5p1 lt e5p1+lt]
+           [--schemes original segment segment-text (default) segment-xfeat segment-text-xfeat]
+           [--solvers e5p1 lt e5p1+lt]
            [--seeds 0 1 2] [--jobs N] [--threads N] [--summarize-only]
 
 Maps are built once per scene and scheme (OUT/maps) and reused by every solver and seed;
@@ -128,7 +129,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("out", type=pathlib.Path)
     parser.add_argument("--scenes", nargs="+", default=list(SCENES), choices=list(SCENES))
-    parser.add_argument("--schemes", nargs="+", default=list(SCHEMES), choices=list(SCHEMES))
+    parser.add_argument("--schemes", nargs="+", default=["original", "segment", "segment-text"], choices=list(SCHEMES))
     parser.add_argument("--solvers", nargs="+", default=["e5p1", "lt", "e5p1+lt"], choices=["e5p1", "lt", "e5p1+lt"])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
