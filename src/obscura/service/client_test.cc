@@ -1,5 +1,9 @@
 #include "obscura/service/client.h"
 
+#include <memory>
+#include <optional>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "obscura/features/extractor.h"
@@ -59,32 +63,43 @@ TEST(QueryEncoder, NeverSendsAnUnobfuscatedPhotoUnlessAllowed) {
   EXPECT_FALSE(allowed.encode(photo, "p.png", 0).image.empty());
 }
 
+// What a server of the small fountain's canny map advertises, as the client receives it.
+struct CannyMapClientSetup {
+  const testing::SmallFountain& scene = testing::small_fountain();
+  Localizer localizer{scene.map("canny"), {testing::shared_models_dir(), std::nullopt}};
+  std::optional<std::string> vocabulary_blob = MapDatabase::open(scene.map("canny")).get_blob("vlad_vocabulary");
+  MapInfo info;
+
+  CannyMapClientSetup() {
+    info.scheme = localizer.query_scheme();
+    info.retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
+    info.client_computes_descriptor = true;
+  }
+  cv::Mat photo() const { return read_image(scene.image(scene.queries[0])); }
+  std::unique_ptr<FeatureExtractor> retrieval_extractor() const {
+    return make_extractor(info.retrieval.extractor, info.retrieval.extractor_params, testing::shared_models_dir());
+  }
+};
+
 // The client encodes a photo exactly as the localizer does for `obscura localize`, so
 // the server sees the same image and descriptor.
 TEST(QueryEncoder, MatchesTheLocalizersOwnQueryPreparation) {
   OBSCURA_REQUIRE_DATA();
   OBSCURA_REQUIRE_MODELS();
-  const testing::SmallFountain& scene = testing::small_fountain();
-  const Localizer localizer(scene.map("canny"), {testing::shared_models_dir(), std::nullopt});
-  MapInfo info;
-  info.scheme = localizer.query_scheme();
-  info.retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
-  info.client_computes_descriptor = true;
-  EXPECT_THROW(QueryEncoder(info, std::nullopt, testing::shared_models_dir()), Error);
-
-  const auto vocabulary = MapDatabase::open(scene.map("canny")).get_blob("vlad_vocabulary");
-  ASSERT_TRUE(vocabulary.has_value());
-  const QueryEncoder encoder(info, vocabulary, testing::shared_models_dir());
-  const std::string name = scene.queries[0];
-  const cv::Mat photo = read_image(scene.image(name));
+  const CannyMapClientSetup setup;
+  EXPECT_THROW(QueryEncoder(setup.info, std::nullopt, testing::shared_models_dir()), Error);
+  ASSERT_TRUE(setup.vocabulary_blob.has_value());
+  const QueryEncoder encoder(setup.info, setup.vocabulary_blob, testing::shared_models_dir());
+  const std::string name = setup.scene.queries[0];
+  const cv::Mat photo = setup.photo();
   const EncodedQuery query = encoder.encode(photo, name, 0);
   EXPECT_EQ(query.format, ImageFormat::bilevel_png);
   const cv::Mat sent = decode_image(query.image);
-  const cv::Mat expected = localizer.obfuscate_query(photo, name, 0);
+  const cv::Mat expected = setup.localizer.obfuscate_query(photo, name, 0);
   ASSERT_EQ(sent.size(), expected.size());
   EXPECT_EQ(cv::countNonZero(sent != expected), 0);
   ASSERT_TRUE(query.global_descriptor.has_value());
-  EXPECT_EQ(*query.global_descriptor, *localizer.global_descriptor(photo));
+  EXPECT_EQ(*query.global_descriptor, *setup.localizer.global_descriptor(photo));
   EXPECT_LT(query.image.size(), photo.total() / 4) << "a bilevel PNG is far smaller than the photo";
 }
 
@@ -93,22 +108,15 @@ TEST(QueryEncoder, MatchesTheLocalizersOwnQueryPreparation) {
 TEST(QueryEncoder, DescribesTheSentPhotoForTheOriginalScheme) {
   OBSCURA_REQUIRE_DATA();
   OBSCURA_REQUIRE_MODELS();
-  const testing::SmallFountain& scene = testing::small_fountain();
-  const Localizer localizer(scene.map("canny"), {testing::shared_models_dir(), std::nullopt});
-  MapInfo info;
-  info.scheme = resolve_scheme(ObfuscationScheme::parse("original"));
-  info.retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
-  info.client_computes_descriptor = true;
-  const auto vocabulary_blob = MapDatabase::open(scene.map("canny")).get_blob("vlad_vocabulary");
-  ASSERT_TRUE(vocabulary_blob.has_value());
-  const QueryEncoder encoder(info, vocabulary_blob, testing::shared_models_dir(), /*allow_original=*/true);
-  const std::string name = scene.queries[0];
-  const cv::Mat photo = read_image(scene.image(name));
-  const EncodedQuery query = encoder.encode(photo, name, 0);
+  CannyMapClientSetup setup;
+  setup.info.scheme = resolve_scheme(ObfuscationScheme::parse("original"));
+  ASSERT_TRUE(setup.vocabulary_blob.has_value());
+  const QueryEncoder encoder(setup.info, setup.vocabulary_blob, testing::shared_models_dir(), /*allow_original=*/true);
+  const cv::Mat photo = setup.photo();
+  const EncodedQuery query = encoder.encode(photo, setup.scene.queries[0], 0);
   EXPECT_EQ(query.format, ImageFormat::jpg);
-  const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*vocabulary_blob, "test");
-  const auto root_sift =
-      make_extractor(info.retrieval.extractor, info.retrieval.extractor_params, testing::shared_models_dir());
+  const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*setup.vocabulary_blob, "test");
+  const auto root_sift = setup.retrieval_extractor();
   ASSERT_TRUE(query.global_descriptor.has_value());
   EXPECT_EQ(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(decode_image(query.image))));
   EXPECT_NE(*query.global_descriptor, vlad_encode(vocabulary, root_sift->extract(photo)));
@@ -119,24 +127,16 @@ TEST(QueryEncoder, DescribesTheSentPhotoForTheOriginalScheme) {
 TEST(QueryEncoder, DescribesThePhotoWithTheMapsRetrievalFeatureSettings) {
   OBSCURA_REQUIRE_DATA();
   OBSCURA_REQUIRE_MODELS();
-  const testing::SmallFountain& scene = testing::small_fountain();
-  const Localizer localizer(scene.map("canny"), {testing::shared_models_dir(), std::nullopt});
-  MapInfo info;
-  info.scheme = localizer.query_scheme();
-  info.retrieval = RetrievalConfig::from_json(localizer.metadata().retrieval);
-  info.retrieval.extractor_params.set("max_size", "160");
-  info.client_computes_descriptor = true;
-  const auto vocabulary_blob = MapDatabase::open(scene.map("canny")).get_blob("vlad_vocabulary");
-  ASSERT_TRUE(vocabulary_blob.has_value());
-  const QueryEncoder encoder(info, vocabulary_blob, testing::shared_models_dir());
-  const cv::Mat photo = read_image(scene.image(scene.queries[0]));
-  const EncodedQuery query = encoder.encode(photo, scene.queries[0], 0);
+  CannyMapClientSetup setup;
+  setup.info.retrieval.extractor_params.set("max_size", "160");
+  ASSERT_TRUE(setup.vocabulary_blob.has_value());
+  const QueryEncoder encoder(setup.info, setup.vocabulary_blob, testing::shared_models_dir());
+  const cv::Mat photo = setup.photo();
+  const EncodedQuery query = encoder.encode(photo, setup.scene.queries[0], 0);
   ASSERT_TRUE(query.global_descriptor.has_value());
-  const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*vocabulary_blob, "test");
-  const auto downscaled =
-      make_extractor(info.retrieval.extractor, info.retrieval.extractor_params, testing::shared_models_dir());
-  EXPECT_EQ(*query.global_descriptor, vlad_encode(vocabulary, downscaled->extract(photo)));
-  EXPECT_NE(*query.global_descriptor, *localizer.global_descriptor(photo));
+  const VladVocabulary vocabulary = deserialize_vlad_vocabulary(*setup.vocabulary_blob, "test");
+  EXPECT_EQ(*query.global_descriptor, vlad_encode(vocabulary, setup.retrieval_extractor()->extract(photo)));
+  EXPECT_NE(*query.global_descriptor, *setup.localizer.global_descriptor(photo));
 }
 
 }  // namespace
