@@ -50,6 +50,24 @@ NumericDataset inspect(hid_t dataset, const std::string& where) {
   info.integer = type_class == H5T_INTEGER;
   info.dims.resize(rank);
   if (rank > 0) H5Sget_simple_extent_dims(space.get(), info.dims.data(), nullptr);
+  hsize_t count = 1;
+  for (const hsize_t d : info.dims) {
+    if (d != 0 && count > kMaxDatasetValues / d) {
+      fail("{}: shape {} holds more than {} values (the most a dataset may hold here)", where,
+           shape_string(info.dims), kMaxDatasetValues);
+    }
+    count *= d;
+  }
+  info.count = static_cast<size_t>(count);
+  const Handle creation(H5Dget_create_plist(dataset), H5Pclose);
+  const hsize_t declared = count * H5Tget_size(type.get());
+  if (count > 0 && creation.valid() && H5Pget_nfilters(creation.get()) == 0) {
+    const hsize_t stored = H5Dget_storage_size(dataset);
+    if (stored < declared) {
+      fail("{}: shape {} declares {} bytes but the file stores {} of them (unwritten data)", where,
+           shape_string(info.dims), declared, stored);
+    }
+  }
   return info;
 }
 

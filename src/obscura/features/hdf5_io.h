@@ -50,14 +50,17 @@ bool path_exists(hid_t location, const std::string& path);
 struct NumericDataset {
   std::vector<hsize_t> dims;
   bool integer = false;
-  size_t count() const {
-    size_t n = 1;
-    for (hsize_t d : dims) n *= d;
-    return n;
-  }
+  size_t count = 0;  // values: the product of dims
 };
 
-// Shape and class of dataset `name` in `group`; `where` names it in errors.
+// A dataset is read whole into memory, so its shape is bounded (2^28 values: 1 GiB of
+// float32, far above any hloc file's features, matches or global descriptors).
+constexpr hsize_t kMaxDatasetValues = hsize_t{1} << 28;
+
+// Shape and class of `dataset`; `where` names it in errors. Refuses shapes whose product
+// overflows or exceeds kMaxDatasetValues, and an uncompressed dataset that stores fewer
+// bytes than its shape declares: HDF5 reads unwritten data as fill values, so a few
+// kilobytes of file could otherwise make a reader allocate and fill gigabytes.
 NumericDataset inspect(hid_t dataset, const std::string& where);
 
 std::string shape_string(const std::vector<hsize_t>& dims);
@@ -68,7 +71,7 @@ std::vector<T> read_values(hid_t group, const std::string& name, const std::stri
   Handle dataset(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!dataset.valid()) fail("{}: cannot open the dataset", where);
   info = inspect(dataset.get(), where);
-  std::vector<T> values(info.count());
+  std::vector<T> values(info.count);
   if (!values.empty() &&
       H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
     fail("{}: cannot read the data (not convertible to {})", where,

@@ -52,6 +52,10 @@ class RawH5 {
             hid_t file_type = H5T_STD_I32LE) {
     write(path, dims, file_type, H5T_NATIVE_INT32, data.data());
   }
+  // A float dataset of shape `dims` that is never written: HDF5 reads it as fill values.
+  void unwritten_floats(const std::string& path, std::vector<hsize_t> dims) {
+    write(path, dims, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, nullptr);
+  }
   // IEEE half precision, as numpy's float16 is stored by h5py.
   static hid_t half_type() {
     static hid_t type = [] {
@@ -71,7 +75,7 @@ class RawH5 {
     H5Pset_create_intermediate_group(lcpl, 1);
     const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
     const hid_t dataset = H5Dcreate2(file_, path.c_str(), file_type, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-    H5Dwrite(dataset, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+    if (data != nullptr) H5Dwrite(dataset, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
     H5Dclose(dataset);
     H5Sclose(space);
     H5Pclose(lcpl);
@@ -248,6 +252,29 @@ TEST(HlocH5, MalformedFilesNameTheFileAndDataset) {
   std::ofstream(text) << "not hdf5";
   expect_error([&] { list_hloc_features(text); }, {"text.h5", "not a readable HDF5"});
   expect_error([&] { read_hloc_features(dir / "absent.h5", "a"); }, {"absent.h5", "no such file"});
+}
+
+// Fuzzing found it (hloc_h5, 2026-12-17): a 7 KB file whose `scores` declared 4,294,967,300
+// values made the reader allocate 17 GB and fill it; shapes are now bounded and checked
+// against the bytes the file stores, before any allocation.
+TEST(HlocH5, DatasetsLargerThanTheFileOrTheBoundAreRefusedBeforeReading) {
+  const fs::path file = testing::temp_dir("hloc_huge") / "huge.h5";
+  {
+    RawH5 raw(file);
+    for (const std::string image : {"found.jpg", "unwritten.jpg", "overflow.jpg", "bounded.jpg"}) {
+      raw.floats(image + "/keypoints", {2, 2}, {1, 2, 3, 4});
+      raw.floats(image + "/descriptors", {4, 2}, {1, 2, 3, 4, 5, 6, 7, 8});
+    }
+    raw.unwritten_floats("found.jpg/scores", {4294967300});
+    raw.unwritten_floats("unwritten.jpg/scores", {hsize_t{1} << 20});
+    raw.unwritten_floats("overflow.jpg/scores", {hsize_t{1} << 40, hsize_t{1} << 30});
+    raw.unwritten_floats("bounded.jpg/scores", {(hsize_t{1} << 28) + 1});
+  }
+  for (const std::string image : {"found.jpg", "overflow.jpg", "bounded.jpg"}) {
+    expect_error([&] { read_hloc_features(file, image); }, {image + "/scores", "more than 268435456 values"});
+  }
+  expect_error([&] { read_hloc_features(file, "unwritten.jpg"); },
+               {"unwritten.jpg/scores", "(1048576,)", "declares 4194304 bytes", "stores 0"});
 }
 
 TEST(HlocH5, WritingRejectsMatchesOutsideTheKeypoints) {
