@@ -24,9 +24,8 @@ std::vector<PrivacyInput> lund_images(const std::vector<std::string>& names) {
 
 // On a real photo with words drawn in, the calibrated attacker reads most of them in the
 // original (upright and on surfaces alike) and not one in segment borders with the text
-// filter, however it renders them. Issue 17 asks for 90 % on originals; the attacker reads
-// 84-87 % over Lund (docs/privacy.md), so this guards against regressions at 75 % rather
-// than claiming the bar.
+// filter, however it renders them: issue 17's bar of 90 % (over Lund it reads 90-92 % at
+// seeds 0-2, docs/privacy.md).
 TEST(PrivacyReport, CalibratedAttackerReadsTheOriginalAndNothingFromFilteredBorders) {
   OBSCURA_REQUIRE_DATA();
   OBSCURA_REQUIRE_MODELS();
@@ -39,7 +38,7 @@ TEST(PrivacyReport, CalibratedAttackerReadsTheOriginalAndNothingFromFilteredBord
   const PrivacyReport report = measure_privacy(lund_images({"07.jpg"}), options);
   const PrivacyMeasurement original = report.total(0), filtered = report.total(1);
   ASSERT_GE(original.text.rendered, 8);
-  EXPECT_GE(original.text_calibrated.exact_fraction(), 0.75)
+  EXPECT_GE(original.text_calibrated.exact_fraction(), 0.9)
       << original.text_calibrated.exact << " of " << original.text_calibrated.rendered;
   EXPECT_GE(original.text_calibrated.surface_rendered, 2);
   EXPECT_GE(original.text_calibrated.exact, original.text.exact);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -107,6 +108,34 @@ LineFrame line_frame(const std::vector<cv::Point2f>& quad, int height, double sh
   return frame;
 }
 
+// The line as a reader sees it: ink (dark, after the polarity is chosen) split from its
+// ground by a threshold that follows the ground (a Gaussian-weighted local mean over a
+// window as tall as the line, less 15 grey levels: surfaces are uneven, so one threshold
+// for the whole line splits the ground rather than ink from ground), and every ink blob
+// touching the cut-out's top or bottom
+// taken away. The cut-out has room above and below the letters, so what reaches its top
+// or bottom is the clutter beside the line (a window frame, a plant, paving), which
+// Tesseract would read as letters. Blobs touching only its ends stay: the detector's box
+// may end tight at the first or last letter.
+cv::Mat without_clutter(const cv::Mat& line) {
+  cv::Mat ink;
+  cv::adaptiveThreshold(line, ink, 255, cv::ADAPTIVE_THRESH_GAUSSIAN_C, cv::THRESH_BINARY_INV, line.rows | 1, 15);
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(ink, labels, stats, centroids, 8, CV_32S);
+  std::vector<uint8_t> keep(count, 0);
+  for (int k = 1; k < count; ++k) {
+    const int y = stats.at<int>(k, cv::CC_STAT_TOP), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    keep[k] = y > 0 && y + h < line.rows;
+  }
+  cv::Mat out(line.size(), CV_8UC1);
+  for (int y = 0; y < out.rows; ++y) {
+    const int* label = labels.ptr<int>(y);
+    uint8_t* row = out.ptr<uint8_t>(y);
+    for (int x = 0; x < out.cols; ++x) row[x] = keep[label[x]] ? 0 : 255;
+  }
+  return out;
+}
+
 cv::Rect box_in_image(const cv::Rect& box, const cv::Mat& from_crop) {
   std::vector<cv::Point2f> corners = {{float(box.x), float(box.y)},
                                       {float(box.x + box.width), float(box.y)},
@@ -121,7 +150,7 @@ double overlap_of_smaller(const cv::Rect& a, const cv::Rect& b) {
   return smaller > 0 ? (a & b).area() / smaller : 0.0;
 }
 
-std::string normalized_line(const std::vector<RecognizedWord>& words, float* mean_confidence) {
+std::string joined_line(const std::vector<RecognizedWord>& words, float* mean_confidence) {
   std::string text;
   double confidence = 0;
   int n = 0;
@@ -148,6 +177,9 @@ void TextAttackerOptions::check() const {
     if (!(shear >= -1 && shear <= 1)) fail("text attacker: shear {} must be in [-1, 1]", shear);
   }
   if (page_modes.empty()) fail("text attacker: page_modes is empty");
+  if (!(detection_scale >= 0.25 && detection_scale <= 4)) {
+    fail("text attacker: detection_scale {} must be 0.25..4", detection_scale);
+  }
   if (max_lines < 1) fail("text attacker: max_lines {} must be >= 1", max_lines);
   if (agreeing_reads < 1) fail("text attacker: agreeing_reads {} must be >= 1", agreeing_reads);
   if (!(agreement_confidence >= 0 && agreement_confidence <= 100)) {
@@ -191,7 +223,8 @@ TextAttacker::TextAttacker(const std::filesystem::path& models_dir, const OcrOpt
       // Possessives and names are in the list too; a reader knows the plain words.
       if (line.find('\'') != std::string::npos) continue;
       std::string word = normalize_word(line);
-      if (word.size() < 2 || !words_.insert(word).second) continue;
+      // Two-letter entries (oe, ee, ow) are what clutter reads as; no line is taken for one.
+      if (word.size() < 3 || !words_.insert(word).second) continue;
       words_by_length_[word.size()].push_back(std::move(word));
     }
     if (words_.empty()) fail("text attacker: word list {} holds no words", options_.dictionary.string());
@@ -215,10 +248,29 @@ void TextAttacker::correct(RecognizedWord& word) const {
   if (only) word.text = *only;
 }
 
+bool TextAttacker::is_words(const std::string& line) const {
+  if (words_.empty()) return true;
+  size_t begin = 0;
+  while (begin < line.size()) {
+    const size_t space = std::min(line.find(' ', begin), line.size());
+    if (!words_.count(line.substr(begin, space - begin))) return false;
+    begin = space + 1;
+  }
+  return true;
+}
+
 std::vector<AttackerRead> TextAttacker::read_lines(const cv::Mat& rendering, const std::string& name) const {
   cv::Mat bgr;
   cv::cvtColor(rendering, bgr, cv::COLOR_GRAY2BGR);
+  if (options_.detection_scale != 1) {
+    cv::resize(bgr, bgr, cv::Size(), options_.detection_scale, options_.detection_scale, cv::INTER_CUBIC);
+  }
   std::vector<Detection> lines = detector_.detect(bgr);
+  const float to_rendering = static_cast<float>(1 / options_.detection_scale);
+  for (Detection& line : lines) {
+    for (cv::Point2f& p : line.points) p *= to_rendering;
+    line.box = cv::Rect2f(line.box.tl() * to_rendering, line.box.br() * to_rendering);
+  }
   if (lines.size() > static_cast<size_t>(options_.max_lines)) lines.resize(options_.max_lines);
   std::vector<AttackerRead> reads;
   for (const Detection& line : lines) {
@@ -227,6 +279,7 @@ std::vector<AttackerRead> TextAttacker::read_lines(const cv::Mat& rendering, con
       double confidence_sum = 0;
       int agreeing = 0;
       float best = -1;
+      bool words = false;  // every word of it is in the dictionary
       std::vector<AttackerRead> reads;
     };
     std::map<std::string, Candidate> candidates;
@@ -253,40 +306,60 @@ std::vector<AttackerRead> TextAttacker::read_lines(const cv::Mat& rendering, con
       cv::invertAffineTransform(frame.to_crop, from_crop);
       for (int polarity = 0; polarity < 2 && !settled; ++polarity) {
         const bool invert = (polarity == 0) != dark_first;
-        cv::Mat shown = invert ? cv::Mat(255 - crop) : crop;
-        const cv::Scalar ground = cv::mean(shown.row(0)) * 0.5 + cv::mean(shown.row(shown.rows - 1)) * 0.5;
-        cv::Mat padded;
-        cv::copyMakeBorder(shown, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, ground);
-        for (int mode : options_.page_modes) {
-          const std::vector<RecognizedWord> words = recognizer_.read(padded, mode, 1.0);
-          float confidence = 0;
-          const std::string text = normalized_line(words, &confidence);
-          if (text.empty()) continue;
-          Candidate& candidate = candidates[text];
-          candidate.confidence_sum += confidence;
-          if (confidence >= options_.agreement_confidence) ++candidate.agreeing;
-          if (confidence > candidate.best) {
-            candidate.best = confidence;
-            candidate.reads.clear();
-            const std::string source = fmt::format("{}/{}px/shear{}/psm{}/{}", name, variants[h].first,
-                                                   variants[h].second, mode, invert ? "inverted" : "as-is");
-            for (const RecognizedWord& word : words) {
-              if (normalize_word(word.text).empty()) continue;
-              const cv::Rect in_crop(word.box.x - pad, word.box.y - pad, word.box.width, word.box.height);
-              candidate.reads.push_back({{word.text, box_in_image(in_crop, from_crop), word.confidence}, source});
+        const cv::Mat shown = invert ? cv::Mat(255 - crop) : crop;
+        const std::pair<const char*, cv::Mat> looks[] = {{"as-is", shown}, {"cleaned", without_clutter(shown)}};
+        for (size_t look = 0; look < std::size(looks) && !settled; ++look) {
+          const cv::Mat& seen = looks[look].second;
+          const cv::Scalar ground = cv::mean(seen.row(0)) * 0.5 + cv::mean(seen.row(seen.rows - 1)) * 0.5;
+          cv::Mat padded;
+          cv::copyMakeBorder(seen, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, ground);
+          for (int mode : options_.page_modes) {
+            std::vector<RecognizedWord> words = recognizer_.read(padded, mode, 1.0);
+            for (RecognizedWord& word : words) correct(word);
+            float confidence = 0;
+            const std::string text = joined_line(words, &confidence);
+            if (text.empty()) continue;
+            Candidate& candidate = candidates[text];
+            candidate.words = is_words(text);
+            candidate.confidence_sum += confidence;
+            if (confidence >= options_.agreement_confidence) ++candidate.agreeing;
+            if (confidence > candidate.best) {
+              candidate.best = confidence;
+              candidate.reads.clear();
+              const std::string source =
+                  fmt::format("{}/{}px/shear{}/psm{}/{}/{}", name, variants[h].first, variants[h].second, mode,
+                              invert ? "inverted" : "upright", looks[look].first);
+              for (const RecognizedWord& word : words) {
+                if (normalize_word(word.text).empty()) continue;
+                const cv::Rect in_crop(word.box.x - pad, word.box.y - pad, word.box.width, word.box.height);
+                candidate.reads.push_back({{word.text, box_in_image(in_crop, from_crop), word.confidence}, source});
+              }
             }
-          }
-          if (candidate.agreeing >= options_.agreeing_reads) {
-            settled = true;
-            break;
+            if (candidate.words && candidate.agreeing >= options_.agreeing_reads) {
+              settled = true;
+              break;
+            }
           }
         }
       }
     }
-    // The reading with the most confidence summed over configurations: agreement counts.
+    // A reading made of words before one that is not (a reader knows the language); of
+    // those, one not contained in a longer such reading (a part of the line missed: a
+    // letter the box cut off, or lost to clutter); then the most confidence summed over
+    // configurations: agreement counts.
+    const auto part_of_longer = [&](const std::string& text) {
+      return std::any_of(candidates.begin(), candidates.end(), [&](const auto& other) {
+        return other.second.words && other.first.size() > text.size() && other.first.find(text) != std::string::npos;
+      });
+    };
     const Candidate* chosen = nullptr;
+    std::tuple<bool, bool, double> best_rank;
     for (const auto& [text, candidate] : candidates) {
-      if (!chosen || candidate.confidence_sum > chosen->confidence_sum) chosen = &candidate;
+      const std::tuple<bool, bool, double> rank(candidate.words, !part_of_longer(text), candidate.confidence_sum);
+      if (!chosen || rank > best_rank) {
+        chosen = &candidate;
+        best_rank = rank;
+      }
     }
     if (chosen) reads.insert(reads.end(), chosen->reads.begin(), chosen->reads.end());
   }

@@ -14,14 +14,17 @@
 namespace obscura {
 
 // The calibrated text attacker: it uses what an attacker holding the received image has.
-// The PP-OCRv4 detector finds text lines; each line is cut out along its rotated box,
-// scaled to a few letter heights and read by Tesseract in single-line and single-word
-// mode, in both polarities (and with the letters' lean undone where no upright reading
-// settles); readings that are not words are corrected to the one dictionary word one
-// edit away, as a reader would. Two-valued images (borders, edges) are also rendered as an
-// attacker would render them, with small enclosed regions filled (letters outlined by
-// borders become solid) and as a truncated distance transform (thin outlines become
-// thick strokes); piecewise-constant colour images (segment masks) also as their
+// The PP-OCRv4 detector finds text lines on the image enlarged 1.5x (small lettering);
+// each line is cut out along its rotated box, scaled to a few letter heights and read by
+// Tesseract in single-line and single-word mode, in both polarities, as it is and
+// cleaned (locally thresholded, with the clutter that reaches above or below the line
+// taken away), and with the letters' lean undone where no upright reading settles.
+// Readings that are not words are corrected to the one dictionary word one edit away, as
+// a reader would; of a line's readings, one made of dictionary words wins over one that is
+// not, a whole word over a part of it, then the most confidence summed over readings.
+// Two-valued images (borders, edges) are also rendered as an attacker would render them,
+// with small enclosed regions filled (letters outlined by borders become solid) and as a
+// truncated distance transform (thin outlines become thick strokes); piecewise-constant colour images (segment masks) also as their
 // boundaries. Tesseract's whole-image sparse reading (the old attacker) is one more
 // source. Where reads of several sources overlap, one is kept (a line's before the sparse
 // reading's, then the most confident), so the attacker commits to one reading per place
@@ -50,13 +53,18 @@ struct TextAttackerOptions {
   std::filesystem::path dictionary = "/usr/share/dict/british-english";
   bool renderings = true;  // the filled / distance / boundary renderings
   bool whole_image = true; // Tesseract's sparse reading of the whole image
-  TextDetectorOptions detector;
+  // Each rendering is enlarged by this before the detector, which sees up to
+  // detector.max_side pixels: at the detector's usual 960 px, lettering under some 25 px
+  // in a 1024 px photo is missed or split into pieces.
+  double detection_scale = 1.5;
+  TextDetectorOptions detector{.max_side = 1536};
   void check() const;
 };
 
 struct AttackerRead {
   RecognizedWord word;
-  std::string source;  // "sparse" or "<rendering>/<height>px/psm<mode>/<polarity>"
+  // "sparse" or "<rendering>/<height>px/shear<s>/psm<mode>/<upright|inverted>/<as-is|cleaned>"
+  std::string source;
 };
 
 class TextAttacker {
@@ -73,6 +81,8 @@ class TextAttacker {
  private:
   std::vector<AttackerRead> read_lines(const cv::Mat& rendering, const std::string& name) const;
   void correct(RecognizedWord& word) const;
+  // Every space-separated part of a normalized line is a dictionary word (true without one).
+  bool is_words(const std::string& line) const;
 
   TextAttackerOptions options_;
   std::unordered_set<std::string> words_;                   // the dictionary, normalized

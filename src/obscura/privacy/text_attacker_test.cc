@@ -94,6 +94,9 @@ TEST(TextAttacker, RejectsBadOptions) {
   options = {};
   options.agreement_confidence = 120;
   EXPECT_THROW(options.check(), Error);
+  options = {};
+  options.detection_scale = 0;
+  EXPECT_THROW(options.check(), Error);
   EXPECT_THROW(attacker_renderings(cv::Mat(), 0.01), Error);
 }
 

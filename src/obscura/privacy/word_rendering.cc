@@ -35,8 +35,10 @@ cv::Mat draw_word_coverage(cv::freetype::FreeType2& font, const std::string& tex
 // (taller) than the other, the baseline sloping, the letters leaning.
 cv::Mat warp_onto_surface(const cv::Mat& coverage, const WordRenderingOptions& options, Random& random) {
   const float w = static_cast<float>(coverage.cols), h = static_cast<float>(coverage.rows);
+  // The nearer end is up to max_foreshortening taller; the farther end keeps the drawn
+  // height, so no letter is smaller than a sign's smallest (min_height).
   const double f = random.uniform(-options.max_foreshortening, options.max_foreshortening);
-  const float far_end = static_cast<float>(f >= 0 ? 1 + f : 1 / (1 - f));
+  const float left_end = static_cast<float>(f < 0 ? 1 - f : 1), right_end = static_cast<float>(f >= 0 ? 1 + f : 1);
   const float slope = static_cast<float>(random.uniform(-options.max_slope, options.max_slope));
   const float shear = static_cast<float>(random.uniform(-options.max_shear, options.max_shear));
   const auto place = [&](float x, float y, float end_height) {
@@ -44,7 +46,7 @@ cv::Mat warp_onto_surface(const cv::Mat& coverage, const WordRenderingOptions& o
     return cv::Point2f(x - shear * dy, h / 2 + dy + slope * x);
   };
   const cv::Point2f from[4] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
-  cv::Point2f to[4] = {place(0, 0, 1), place(w, 0, far_end), place(w, h, far_end), place(0, h, 1)};
+  cv::Point2f to[4] = {place(0, 0, left_end), place(w, 0, right_end), place(w, h, right_end), place(0, h, left_end)};
   const cv::Rect bounds = cv::boundingRect(std::vector<cv::Point2f>(to, to + 4));
   for (cv::Point2f& p : to) p -= cv::Point2f(static_cast<float>(bounds.x), static_cast<float>(bounds.y));
   cv::Mat warped;
@@ -65,6 +67,17 @@ bool overlaps_any(const cv::Rect& box, const std::vector<RenderedWord>& placed) 
 }
 
 }  // namespace
+
+bool contrasts_everywhere(const cv::Mat& ground, double ink, double min_contrast) {
+  const int cell_width = std::max(4, ground.rows / 2), cell_height = std::max(2, (ground.rows + 1) / 2);
+  for (int y = 0; y < ground.rows; y += cell_height) {
+    for (int x = 0; x < ground.cols; x += cell_width) {
+      const cv::Rect cell(x, y, std::min(cell_width, ground.cols - x), std::min(cell_height, ground.rows - y));
+      if (std::abs(cv::mean(ground(cell))[0] - ink) < min_contrast) return false;
+    }
+  }
+  return true;
+}
 
 std::vector<std::string> WordRenderingOptions::default_vocabulary() {
   return {"harbour", "station", "private", "market",  "garden",  "bakery",  "museum",  "library",
@@ -88,6 +101,9 @@ void WordRenderingOptions::check() const {
   if (attempts_per_word < 1) fail("word rendering: attempts_per_word must be >= 1");
   if (!(max_background_deviation > 0)) fail("word rendering: max_background_deviation must be positive");
   if (!(min_contrast >= 0 && min_contrast <= 200)) fail("word rendering: min_contrast {} must be 0..200", min_contrast);
+  if (!(min_local_contrast >= 0 && min_local_contrast <= min_contrast)) {
+    fail("word rendering: min_local_contrast {} must be 0..min_contrast ({})", min_local_contrast, min_contrast);
+  }
   if (!(surface_fraction >= 0 && surface_fraction <= 1)) fail("word rendering: surface_fraction {} must be 0..1", surface_fraction);
   if (!(max_foreshortening >= 0 && max_foreshortening <= 1)) {
     fail("word rendering: max_foreshortening {} must be 0..1", max_foreshortening);
@@ -144,6 +160,7 @@ RenderedText render_words(const cv::Mat& input, const WordRenderingOptions& opti
       // Not pure black or white, so that the ink is not trivially separable by value.
       const double ink = dark ? 20 + 30 * random.uniform() : 205 + 30 * random.uniform();
       if (std::abs(ink - mean[0]) < options.min_contrast) continue;
+      if (!contrasts_everywhere(grey(box), ink, options.min_local_contrast)) continue;
       // Paint on a surface lets the ground's texture show through a little.
       const double texture = on_surface ? options.surface_texture : 0.0;
       cv::Mat region = result.image(box);

@@ -23,9 +23,14 @@ struct WordRenderingOptions {
   // from its mean by at least `min_contrast` grey levels.
   double max_background_deviation = 32;
   double min_contrast = 110;
+  // The same everywhere under the word, not only on average: each square of its box (half
+  // the box tall) has a mean grey at least this far from the ink,
+  // so that no letter sits on ground as dark (or light) as its ink.
+  double min_local_contrast = 80;
   // Words drawn on the photo's own surfaces, as painted lettering on a facade: this
-  // fraction of the words is warped by a random homography (perspective foreshortening
-  // of one end by up to `max_foreshortening`, a baseline slope up to `max_slope`, letters
+  // fraction of the words is warped by a random homography (perspective foreshortening:
+  // the nearer end up to `max_foreshortening` taller than the farther, which keeps the
+  // drawn height so no letter is under min_height; a baseline slope up to `max_slope`, letters
   // leaning by a shear up to `max_shear`) and painted over textured ground (deviation up
   // to `max_surface_deviation`), keeping `surface_texture` of the ground's variation
   // under the ink. The rest are drawn upright on plain ground, as on a sign.
@@ -58,6 +63,13 @@ struct RenderedText {
   cv::Mat image;  // CV_8UC3
   std::vector<RenderedWord> words;
 };
+
+// Every part of a word stands out from the ground right around it: each square of the
+// word's box (grey `ground`), half the box tall (about a letter's width), has a mean grey at
+// least `min_contrast` from the ink. A ground may be uneven (a roof edge, a window frame
+// inside the box); where part of it is as dark (or light) as the ink, those letters are
+// invisible to any reader, and a word drawn there measures nothing.
+bool contrasts_everywhere(const cv::Mat& ground, double ink, double min_contrast);
 
 // Draws words at random positions (never overlapping one another, fully inside the
 // image, on legible backgrounds), random sizes and fonts. Each word's ink is dark where

@@ -105,6 +105,22 @@ TEST(WordRendering, NoWordOnABackgroundWithoutContrast) {
   EXPECT_TRUE(render_words(image, {}, 1).words.empty());
 }
 
+// A ground light on average can still hide letters where part of it is as dark as the
+// ink; the rule looks at every square of the box, not at the mean.
+TEST(WordRendering, EveryPartOfAWordContrastsWithItsGround) {
+  cv::Mat ground(40, 200, CV_8UC1, cv::Scalar(220));
+  EXPECT_TRUE(contrasts_everywhere(ground, 30, 80));
+  ground(cv::Rect(150, 0, 25, 40)).setTo(60);  // a dark frame a letter wide, under the ink
+  EXPECT_GE(std::abs(cv::mean(ground)[0] - 30), 110);  // the mean alone would allow it
+  EXPECT_FALSE(contrasts_everywhere(ground, 30, 80));
+  EXPECT_TRUE(contrasts_everywhere(ground, 30, 20));
+  // Light ink the same: a bright patch on dark ground hides it.
+  cv::Mat dark(40, 200, CV_8UC1, cv::Scalar(30));
+  EXPECT_TRUE(contrasts_everywhere(dark, 220, 80));
+  dark(cv::Rect(0, 0, 25, 40)).setTo(200);
+  EXPECT_FALSE(contrasts_everywhere(dark, 220, 80));
+}
+
 TEST(WordRendering, RejectsBadOptions) {
   const cv::Mat image(100, 100, CV_8UC3, cv::Scalar::all(255));
   WordRenderingOptions options;
@@ -126,6 +142,9 @@ TEST(WordRendering, RejectsBadOptions) {
   EXPECT_THROW(render_words(image, options, 0), Error);
   options = {};
   options.max_shear = -0.1;
+  EXPECT_THROW(render_words(image, options, 0), Error);
+  options = {};
+  options.min_local_contrast = options.min_contrast + 1;
   EXPECT_THROW(render_words(image, options, 0), Error);
 }
 
