@@ -50,16 +50,14 @@ const cv::Mat& test_image(int which) {
   return image;
 }
 
-std::unique_ptr<FeatureExtractor> extractor(const std::string& name, const std::string& mode = "") {
-  Params params;
-  if (!mode.empty()) params.set("mode", mode);
-  return make_extractor(name, params, models_dir());
+std::unique_ptr<FeatureExtractor> extractor(const std::string& name, const std::vector<std::string>& settings = {}) {
+  return make_extractor(name, Params::parse(settings), models_dir());
 }
 
-void BM_Extract(benchmark::State& state, const std::string& name, const std::string& mode) {
+void BM_Extract(benchmark::State& state, const std::string& name, const std::vector<std::string>& settings) {
   std::unique_ptr<FeatureExtractor> e;
   try {
-    e = extractor(name, mode);
+    e = extractor(name, settings);
   } catch (const std::exception& error) {
     state.SkipWithError(error.what());
     return;
@@ -73,12 +71,17 @@ void BM_Extract(benchmark::State& state, const std::string& name, const std::str
   }
   state.counters["keypoints"] = static_cast<double>(keypoints);
 }
-BENCHMARK_CAPTURE(BM_Extract, sift, std::string("sift"), std::string(""))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Extract, rootsift, std::string("rootsift"), std::string(""))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Extract, akaze, std::string("akaze"), std::string(""))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Extract, orb, std::string("orb"), std::string(""))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Extract, xfeat_tile, std::string("xfeat"), std::string("tile"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Extract, xfeat_resize, std::string("xfeat"), std::string("resize"))->Unit(benchmark::kMillisecond);
+using Settings = std::vector<std::string>;
+BENCHMARK_CAPTURE(BM_Extract, sift, std::string("sift"), Settings{})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Extract, rootsift, std::string("rootsift"), Settings{})->Unit(benchmark::kMillisecond);
+// The retrieval descriptor's features on a downscaled photo (--retrieval-feature-set).
+BENCHMARK_CAPTURE(BM_Extract, rootsift_max_size_640, std::string("rootsift"), Settings{"max_size=640"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Extract, akaze, std::string("akaze"), Settings{})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Extract, orb, std::string("orb"), Settings{})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Extract, xfeat_tile, std::string("xfeat"), Settings{"mode=tile"})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Extract, xfeat_resize, std::string("xfeat"), Settings{"mode=resize"})
+    ->Unit(benchmark::kMillisecond);
 
 // Features of the benchmark pair, extracted once per extractor.
 const std::pair<Features, Features>& pair_features(const std::string& name) {
