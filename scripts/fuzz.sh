@@ -38,6 +38,8 @@ if [ ! -d "$seeds" ]; then
 fi
 
 export ASAN_OPTIONS="detect_leaks=1:${ASAN_OPTIONS:-}"
+# The same suppressions as the sanitizer suite (leaks inside libraries, each with its reason).
+export LSAN_OPTIONS="suppressions=$PWD/scripts/sanitizers/lsan.supp:print_suppressions=0:${LSAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
 printf '%-18s %8s %12s %9s %9s\n' target seconds executions exec/s findings
 status=0
