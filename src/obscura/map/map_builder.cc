@@ -47,7 +47,8 @@ MapMetadata metadata_for(const MapBuildOptions& options, const ObfuscationScheme
 }
 
 bool same_settings(const MapMetadata& a, const MapMetadata& b) {
-  return a.obfuscation == b.obfuscation && a.features == b.features && a.retrieval == b.retrieval && a.seed == b.seed;
+  return a.obfuscation == b.obfuscation && a.features == b.features &&
+         same_retrieval_settings(a.retrieval, RetrievalConfig::from_json(b.retrieval)) && a.seed == b.seed;
 }
 
 ImageFormat storage_format(const std::string& requested, const ObfuscationScheme& scheme, const ObfuscatedImage& image) {

@@ -108,4 +108,8 @@ RetrievalConfig RetrievalConfig::from_json(const nlohmann::json& json) {
   return config;
 }
 
+bool same_retrieval_settings(const nlohmann::json& stored, const RetrievalConfig& config) {
+  return RetrievalConfig::from_json(stored).to_json() == config.to_json();
+}
+
 }  // namespace obscura

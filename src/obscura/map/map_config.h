@@ -59,4 +59,8 @@ struct RetrievalConfig {
   static RetrievalConfig from_json(const nlohmann::json& json);
 };
 
+// Whether retrieval settings stored in a map (possibly by an older Obscura, without the
+// fields added since, which read as their defaults) are `config`.
+bool same_retrieval_settings(const nlohmann::json& stored, const RetrievalConfig& config);
+
 }  // namespace obscura

@@ -32,6 +32,9 @@ TEST(MapConfig, RetrievalExtractorSettingsAreStoredAndOldMapsReadAsTheDefaults) 
   nlohmann::json old_map = RetrievalConfig{}.to_json();
   old_map.erase("extractor_params");
   EXPECT_TRUE(RetrievalConfig::from_json(old_map).extractor_params.values().empty());
+  // An older map is reused by eval and resumed by map build with the default settings.
+  EXPECT_TRUE(same_retrieval_settings(old_map, RetrievalConfig{}));
+  EXPECT_FALSE(same_retrieval_settings(old_map, config));
 
   nlohmann::json bad = config.to_json();
   bad["extractor_params"] = "max_size=640";
