@@ -199,7 +199,8 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     const MapMetadata metadata = existing.read_metadata();
     const bool same = metadata.obfuscation == resolve_scheme(options.map_obfuscation).to_json() &&
                       metadata.features == options.features.to_json() &&
-                      same_retrieval_settings(metadata.retrieval, options.retrieval) && metadata.seed == options.seed &&
+                      same_retrieval_settings(metadata.retrieval, options.retrieval) &&
+                      metadata.seed == options.seed &&
                       existing.count_references() == expected_references &&
                       map_references_match(existing, map_model, feature_signature(options.features, options.models_dir));
     if (!same && shared_map) {

@@ -141,7 +141,9 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
   }
   const bool train_retrieval = options.retrieval.method == RetrievalMethod::kVlad;
   const auto retrieval_extractor =
-      train_retrieval ? make_extractor(options.retrieval.extractor, options.retrieval.extractor_params, options.models_dir) : nullptr;
+      train_retrieval
+          ? make_extractor(options.retrieval.extractor, options.retrieval.extractor_params, options.models_dir)
+          : nullptr;
 
   const fs::path partial = partial_map_path(out, options.shard);
   const MapMetadata metadata = metadata_for(options, scheme);

@@ -28,7 +28,9 @@ ColmapImportedMatches match_obfuscated(const std::vector<ImageFile>& images, con
           ? all_image_pairs(count)
           : retrieval_image_pairs(retrieval, options.pairs.neighbors, options.pairs.seed);
   ColmapImportedMatches imported;
-  for (size_t i = 0; i < images.size(); ++i) imported.keypoints[images[i].name + kObfuscatedSuffix] = features[i].keypoints;
+  for (size_t i = 0; i < images.size(); ++i) {
+    imported.keypoints[images[i].name + kObfuscatedSuffix] = features[i].keypoints;
+  }
   imported.pairs.resize(pairs.size());
   // As the localizer matches (the extractor's matcher settings), but every match kept:
   // COLMAP's verification and the mapper want them all.
