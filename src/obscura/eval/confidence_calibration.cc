@@ -83,11 +83,7 @@ std::string confidence_curve_svg(const ConfidenceCurve& curve) {
   const double plot_w = kWidth - kLeft - kRight, plot_h = kHeight - kTop - kBottom;
   auto x_of = [&](double share) { return kLeft + plot_w * share; };
   auto y_of = [&](double recall) { return kTop + plot_h * (1.0 - recall); };
-  std::string svg = fmt::format(
-      R"(<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}">)", kWidth, kHeight,
-      kWidth, kHeight);
-  svg += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>)", kLeft, kTop, plot_w,
-                     plot_h);
+  std::string svg = svg_chart_start(kWidth, kHeight, kLeft, kTop, plot_w, plot_h);
   for (int tick = 0; tick <= 4; ++tick) {
     const double y = y_of(tick / 4.0), x = x_of(tick / 4.0);
     svg += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#ddd"/>)", kLeft, y, kLeft + plot_w);

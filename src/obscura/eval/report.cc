@@ -44,6 +44,14 @@ std::string html_escape(const std::string& text) {
   return out;
 }
 
+std::string svg_chart_start(double width, double height, double left, double top, double plot_width,
+                            double plot_height) {
+  return fmt::format(R"(<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}">)",
+                     width, height, width, height) +
+         fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>)", left, top,
+                     plot_width, plot_height);
+}
+
 std::string cumulative_curve_svg(const std::vector<double>& errors, double x_min, double x_max,
                                  const std::string& x_label) {
   constexpr double kWidth = 420, kHeight = 260, kLeft = 50, kRight = 15, kTop = 15, kBottom = 45;
@@ -55,11 +63,7 @@ std::string cumulative_curve_svg(const std::vector<double>& errors, double x_min
   };
   auto y_of = [&](double fraction) { return kTop + plot_h * (1.0 - fraction); };
 
-  std::string svg = fmt::format(
-      R"(<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}">)", kWidth, kHeight,
-      kWidth, kHeight);
-  svg += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>)", kLeft, kTop, plot_w,
-                     plot_h);
+  std::string svg = svg_chart_start(kWidth, kHeight, kLeft, kTop, plot_w, plot_h);
   for (int decade = static_cast<int>(std::ceil(log_min)); decade <= static_cast<int>(std::floor(log_max)); ++decade) {
     const double x = x_of(std::pow(10.0, decade));
     svg += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#ddd"/>)", x, kTop, kTop + plot_h);

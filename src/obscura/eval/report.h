@@ -51,4 +51,9 @@ std::string cumulative_curve_svg(const std::vector<double>& errors, double x_min
 
 std::string html_escape(const std::string& text);
 
+// The opening <svg> tag of a width x height chart and the frame of its plot area (left,
+// top, plot_width x plot_height), as every chart of the reports starts.
+std::string svg_chart_start(double width, double height, double left, double top, double plot_width,
+                            double plot_height);
+
 }  // namespace obscura
