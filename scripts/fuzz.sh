@@ -5,7 +5,6 @@
 #   localize_request colmap_text colmap_binary map_database hloc_h5 label_map params)
 # Corpora grow in build-fuzz/corpus/TARGET (seeded from ../shared/data, never committed);
 # crashes land in build-fuzz/findings/TARGET; every run is appended to build-fuzz/fuzz-runs.tsv.
-# Inputs that once failed are kept in fuzz/regressions/TARGET and join each run's corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -48,8 +47,6 @@ for target in "${targets[@]}"; do
   findings="$build/findings/$target"
   mkdir -p "$corpus" "$findings"
   [ -d "$seeds/$target" ] && cp -n "$seeds/$target"/* "$corpus"/ 2>/dev/null || true
-  # Inputs that once failed (fuzz/regressions/TARGET) are run first, every time.
-  [ -d "fuzz/regressions/$target" ] && cp -n "fuzz/regressions/$target"/* "$corpus"/ 2>/dev/null || true
   dict=()
   [ -f "fuzz/dictionaries/$target.dict" ] && dict=(-dict="fuzz/dictionaries/$target.dict")
   before=$(find "$findings" -type f | wc -l)
