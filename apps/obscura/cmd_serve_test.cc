@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -197,6 +199,26 @@ TEST_F(ServeCliTest, SigtermFinishesTheRequestInFlightAndExitsZero) {
   stopping.join();
   // Stopped: nothing listens any more.
   EXPECT_FALSE(testing::RawConnection(port).connected());
+}
+
+// main() re-executes the program with glibc's malloc asking for huge pages where the kernel
+// grants them on request (apps/obscura/malloc_tuning.h); the same process, so its pid.
+TEST_F(ServeCliTest, MallocAsksForHugePagesWhereTheKernelGrantsThemOnRequest) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "sanitizer builds keep their own allocator";
+#endif
+  std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  if (!std::getline(mode, line) || line.find("[madvise]") == std::string::npos) {
+    GTEST_SKIP() << "transparent huge pages are not in madvise mode here: " << line;
+  }
+  std::ifstream environment("/proc/" + std::to_string(server_.pid) + "/environ", std::ios::binary);
+  std::string entry, tunables = "(unset)";
+  while (std::getline(environment, entry, '\0')) {
+    if (entry.rfind("GLIBC_TUNABLES=", 0) == 0) tunables = entry.substr(entry.find('=') + 1);
+  }
+  const char* own = std::getenv("GLIBC_TUNABLES");
+  EXPECT_EQ(tunables, own != nullptr ? std::string(own) : "glibc.malloc.hugetlb=1");
 }
 
 // `serve --tls-cert --tls-key` and `client --ca-file` over https on loopback; without the

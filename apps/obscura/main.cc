@@ -4,10 +4,13 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "malloc_tuning.h"
 #include "obscura/util/error.h"
 
 int main(int argc, char** argv) {
   using namespace obscura::cli;
+  reexec_with_huge_page_malloc(argc, argv);
+  keep_freed_memory_for_reuse();
   CLI::App app{
       "obscura: privacy-preserving structureless visual localization on obfuscated images.\n"
       "Exit codes: 0 success, 1 failure (one-line reason on stderr), 2 bad command line;\n"
