@@ -3,7 +3,8 @@
 // BM_SiftDotProducts: every dot product of 6400 query with 6400 database SIFT descriptors,
 // in the 48-row blocks the neighbour search uses: the float kernel, then each byte
 // kernel the CPU has. BM_SiftMatch: match_features end to end (brute force, mutual, ratio
-// 0.8) on the same descriptors as float copies (the previous path) and as bytes.
+// 0.8) on the same descriptors as float copies (the previous path) and as bytes, with the
+// distance rows scanned by the portable loops (vectorized_scan:0) and by the fused AVX2 pass.
 // Descriptors are fountain-P11's 0004/0005 SIFT: as extracted for the match, rows cycled
 // to 6400 (what the largest images give) for the dot products; without ../shared/data
 // it reports an error.
@@ -120,6 +121,7 @@ void BM_SiftMatch(benchmark::State& state) {
   MatcherOptions options = MatcherOptions::for_extractor("sift");
   options.search = "brute";
   if (index > 0) options.neighbor.byte_kernel = static_cast<ByteKernel>(index - 1);
+  options.neighbor.vectorized_scan = state.range(1) == 1;
   size_t matches = 0;
   for (auto _ : state) {
     const std::vector<Match> m = match_features(q, db, options);
@@ -129,7 +131,10 @@ void BM_SiftMatch(benchmark::State& state) {
   state.counters["keypoints"] = static_cast<double>(q.size());
   state.counters["matches"] = static_cast<double>(matches);
 }
-BENCHMARK(BM_SiftMatch)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SiftMatch)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 3, 1), {0, 1}})
+    ->ArgNames({"kernel", "vectorized_scan"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace obscura

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <limits>
 
+#include <immintrin.h>
+
 #include <Eigen/Core>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/flann.hpp>
@@ -144,6 +146,73 @@ struct NearestPair {
   return nearest;
 }
 
+// distances_and_columns and row_two_nearest fused into one pass, the eight lanes of the
+// row scan in one AVX2 register each: the same operations on the same values in the same
+// order (no FMA), hence the same neighbours and distances bit for bit. One pass instead
+// of three over the row is what makes it pay: the dot products themselves are the
+// cheaper part of a brute-force search.
+[[gnu::target("avx2")]] NearestPair scan_row_avx2(const float* __restrict values, int columns, float query_norm,
+                                                  const float* __restrict database_norms, int row,
+                                                  bool update_columns, float* __restrict column_best_distance,
+                                                  int* __restrict column_best,
+                                                  float* __restrict column_second_distance,
+                                                  int* __restrict column_second) {
+  const __m256 zero = _mm256_setzero_ps(), two = _mm256_set1_ps(2.0f), norm = _mm256_set1_ps(query_norm);
+  const __m256 row_index = _mm256_castsi256_ps(_mm256_set1_epi32(row));
+  __m256 best_distance = _mm256_set1_ps(std::numeric_limits<float>::infinity()), second_distance = best_distance;
+  __m256 best = _mm256_castsi256_ps(_mm256_set1_epi32(-1)), second = best;
+  __m256i index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i eight = _mm256_set1_epi32(8);
+  int c = 0;
+  for (; c + 8 <= columns; c += 8, index = _mm256_add_epi32(index, eight)) {
+    // max(d, 0) as std::max(0.0f, d): +0 for -0 and for NaN.
+    const __m256 d = _mm256_max_ps(
+        _mm256_sub_ps(_mm256_add_ps(norm, _mm256_loadu_ps(database_norms + c)), _mm256_mul_ps(two, _mm256_loadu_ps(values + c))),
+        zero);
+    const __m256 before_best = _mm256_cmp_ps(d, best_distance, _CMP_LT_OQ);
+    const __m256 before_second = _mm256_cmp_ps(d, second_distance, _CMP_LT_OQ);
+    const __m256 lane_index = _mm256_castsi256_ps(index);
+    second_distance = _mm256_blendv_ps(_mm256_blendv_ps(second_distance, d, before_second), best_distance, before_best);
+    second = _mm256_blendv_ps(_mm256_blendv_ps(second, lane_index, before_second), best, before_best);
+    best_distance = _mm256_blendv_ps(best_distance, d, before_best);
+    best = _mm256_blendv_ps(best, lane_index, before_best);
+    if (!update_columns) continue;
+    // After the first rows few values beat a column's second nearest: no stores then.
+    const __m256 column_second_d = _mm256_loadu_ps(column_second_distance + c);
+    const __m256 nearer = _mm256_cmp_ps(d, column_second_d, _CMP_LT_OQ);
+    if (_mm256_movemask_ps(nearer) == 0) continue;
+    const __m256 column_best_d = _mm256_loadu_ps(column_best_distance + c);
+    const __m256 column_best_i = _mm256_loadu_ps(reinterpret_cast<const float*>(column_best + c));
+    const __m256 column_second_i = _mm256_loadu_ps(reinterpret_cast<const float*>(column_second + c));
+    const __m256 nearest = _mm256_cmp_ps(d, column_best_d, _CMP_LT_OQ);
+    _mm256_storeu_ps(column_second_distance + c,
+                     _mm256_blendv_ps(_mm256_blendv_ps(column_second_d, d, nearer), column_best_d, nearest));
+    _mm256_storeu_ps(reinterpret_cast<float*>(column_second + c),
+                     _mm256_blendv_ps(_mm256_blendv_ps(column_second_i, row_index, nearer), column_best_i, nearest));
+    _mm256_storeu_ps(column_best_distance + c, _mm256_blendv_ps(column_best_d, d, nearest));
+    _mm256_storeu_ps(reinterpret_cast<float*>(column_best + c), _mm256_blendv_ps(column_best_i, row_index, nearest));
+  }
+  alignas(32) float lane_best_distance[8], lane_second_distance[8];
+  alignas(32) int lane_best[8], lane_second[8];
+  _mm256_store_ps(lane_best_distance, best_distance);
+  _mm256_store_ps(lane_second_distance, second_distance);
+  _mm256_store_ps(reinterpret_cast<float*>(lane_best), best);
+  _mm256_store_ps(reinterpret_cast<float*>(lane_second), second);
+  NearestPair nearest;
+  for (int l = 0; l < 8; ++l) {
+    if (lane_best[l] >= 0) nearest.offer(lane_best_distance[l], lane_best[l]);
+    if (lane_second[l] >= 0) nearest.offer(lane_second_distance[l], lane_second[l]);
+  }
+  for (; c < columns; ++c) {
+    const float d = std::max(0.0f, query_norm + database_norms[c] - 2 * values[c]);
+    if (update_columns) {
+      fold_nearer(d, row, column_best_distance[c], column_best[c], column_second_distance[c], column_second[c]);
+    }
+    nearest.offer(d, c);
+  }
+  return nearest;
+}
+
 // Squared distances rank the same as distances: roots of the two survivors only. A missing
 // neighbour keeps index -1 and distance 0.
 TwoNearest to_two_nearest(float best_distance, int best, float second_distance, int second) {
@@ -174,7 +243,9 @@ Eigen::VectorXf squared_norms(const cv::Mat& rows) {
 // the dot products of query rows row0.. with every database row, one output row each.
 template <typename DotBlock>
 NeighborSearchResult brute_force_euclidean(const cv::Mat& queries, const cv::Mat& database, bool backward,
-                                           const DotBlock& dot_block) {
+                                           bool vectorized_scan, const DotBlock& dot_block) {
+  static const bool has_avx2 = __builtin_cpu_supports("avx2");
+  const bool fused = vectorized_scan && has_avx2;
   const Eigen::VectorXf query_norms = squared_norms(queries);
   const Eigen::VectorXf database_norms = squared_norms(database);
   const int columns = database.rows;
@@ -189,9 +260,15 @@ NeighborSearchResult brute_force_euclidean(const cv::Mat& queries, const cv::Mat
     dot_block(row0, rows, block.data());
     for (int r = 0; r < rows; ++r) {
       float* values = block.data() + static_cast<size_t>(r) * columns;
-      distances_and_columns(values, columns, query_norms[row0 + r], database_norms.data(), row0 + r, backward,
-                            best_distance.data(), best.data(), second_distance.data(), second.data());
-      const NearestPair nearest = row_two_nearest(values, columns);
+      NearestPair nearest;
+      if (fused) {
+        nearest = scan_row_avx2(values, columns, query_norms[row0 + r], database_norms.data(), row0 + r, backward,
+                                best_distance.data(), best.data(), second_distance.data(), second.data());
+      } else {
+        distances_and_columns(values, columns, query_norms[row0 + r], database_norms.data(), row0 + r, backward,
+                              best_distance.data(), best.data(), second_distance.data(), second.data());
+        nearest = row_two_nearest(values, columns);
+      }
       result.forward[row0 + r] =
           to_two_nearest(nearest.best_distance, nearest.best, nearest.second_distance, nearest.second);
     }
@@ -205,10 +282,11 @@ NeighborSearchResult brute_force_euclidean(const cv::Mat& queries, const cv::Mat
   return result;
 }
 
-NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& database, bool backward) {
+NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& database, bool backward,
+                                       bool vectorized_scan) {
   const PackedDescriptors packed(database.ptr<float>(), database.rows, database.cols);
   const size_t stride = static_cast<size_t>(database.rows);
-  return brute_force_euclidean(queries, database, backward, [&](int row0, int rows, float* out) {
+  return brute_force_euclidean(queries, database, backward, vectorized_scan, [&](int row0, int rows, float* out) {
     dot_products(queries.ptr<float>(row0), rows, packed, out, stride);
   });
 }
@@ -216,10 +294,10 @@ NeighborSearchResult brute_force_float(const cv::Mat& queries, const cv::Mat& da
 // Byte descriptors (SIFT) take the integer kernels: the same dot products, hence the same
 // distances and neighbours, as their float copies would give.
 NeighborSearchResult brute_force_bytes(const cv::Mat& queries, const cv::Mat& database, bool backward,
-                                       ByteKernel kernel) {
+                                       ByteKernel kernel, bool vectorized_scan) {
   const PackedByteDescriptors packed(database.ptr<uint8_t>(), database.rows, database.cols, kernel);
   const size_t stride = static_cast<size_t>(database.rows);
-  return brute_force_euclidean(queries, database, backward, [&](int row0, int rows, float* out) {
+  return brute_force_euclidean(queries, database, backward, vectorized_scan, [&](int row0, int rows, float* out) {
     byte_dot_products(queries.ptr<uint8_t>(row0), rows, packed, out, stride);
   });
 }
@@ -356,8 +434,8 @@ NeighborSearchResult search_neighbors(const cv::Mat& queries, const cv::Mat& dat
   }
   if (options.method == NeighborSearch::kBruteForce) {
     switch (kind) {
-      case DescriptorKind::kFloat: return brute_force_float(q, db, backward);
-      case DescriptorKind::kUint8: return brute_force_bytes(q, db, backward, options.byte_kernel);
+      case DescriptorKind::kFloat: return brute_force_float(q, db, backward, options.vectorized_scan);
+      case DescriptorKind::kUint8: return brute_force_bytes(q, db, backward, options.byte_kernel, options.vectorized_scan);
       case DescriptorKind::kBinary: return brute_force_binary(q, db, backward);
     }
   }

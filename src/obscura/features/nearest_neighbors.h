@@ -33,6 +33,9 @@ struct NeighborSearchOptions {
   // Brute force on byte descriptors: every kernel gives the same neighbours; another than
   // the fastest only to compare them.
   ByteKernel byte_kernel = fastest_byte_kernel();
+  // Brute force: the distance rows are scanned in one AVX2 pass where the CPU has it; the
+  // portable scan finds the same neighbours, and is chosen here only to compare them.
+  bool vectorized_scan = true;
 
   void check() const;
 };

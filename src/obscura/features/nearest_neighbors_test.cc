@@ -58,16 +58,23 @@ cv::Mat small_integers(Random& random, int rows, int dim, int levels) {
   return descriptors;
 }
 
+// Both scans of the distance rows (the AVX2 one where the CPU has it, and the portable one),
+// at database sizes with and without a partial last group of eight.
 TEST(NeighborSearch, BruteForceEqualsAPlainScanWithTies) {
   Random random(21);
-  NeighborSearchOptions options;
   for (const auto& [queries, database, dim, levels] :
-       {std::tuple{300, 77, 4, 3}, std::tuple{513, 1000, 128, 256}, std::tuple{9, 2, 8, 2}, std::tuple{5, 1, 16, 4}}) {
+       {std::tuple{300, 77, 4, 3}, std::tuple{513, 1000, 128, 256}, std::tuple{9, 2, 8, 2}, std::tuple{5, 1, 16, 4},
+        std::tuple{70, 64, 3, 2}}) {
     const cv::Mat q = small_integers(random, queries, dim, levels);
     const cv::Mat db = small_integers(random, database, dim, levels);
-    const NeighborSearchResult found = search_neighbors(q, db, DescriptorKind::kFloat, /*backward=*/true, options);
-    expect_same(found.forward, reference_two_nearest(q, db), "forward");
-    expect_same(found.backward, reference_two_nearest(db, q), "backward");
+    for (const bool vectorized : {true, false}) {
+      NeighborSearchOptions options;
+      options.vectorized_scan = vectorized;
+      SCOPED_TRACE(vectorized ? "vectorized scan" : "portable scan");
+      const NeighborSearchResult found = search_neighbors(q, db, DescriptorKind::kFloat, /*backward=*/true, options);
+      expect_same(found.forward, reference_two_nearest(q, db), "forward");
+      expect_same(found.backward, reference_two_nearest(db, q), "backward");
+    }
   }
 }
 
