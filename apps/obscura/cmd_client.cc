@@ -84,6 +84,11 @@ PreparedQuery prepare(const ClientArgs& args, ServiceClient& client, const Globa
   return query;
 }
 
+// What the client itself spent on the photo (the server's stages are in its answer).
+nlohmann::json client_timings_json(const EncodedQuery::Timings& own) {
+  return {{"obfuscate", own.obfuscate_ms}, {"descriptor", own.descriptor_ms}, {"total", own.total_ms}};
+}
+
 ClientOptions client_options(const ClientArgs& args) {
   ClientOptions options;
   options.timeout_s = args.timeout_s;
@@ -102,7 +107,8 @@ void add_localize_subcommand(CLI::App* client, const GlobalOptions& global) {
       "and the bytes sent on stderr.\n"
       "Exit codes: 0 localized, 3 not localized (the reason is printed), 1 error, 2 bad command line.");
   add_common_options(command, args.get());
-  command->add_flag("--json", args->json, "Print the server's JSON answer with the bytes sent");
+  command->add_flag("--json", args->json,
+                    "Print the server's JSON answer with the bytes sent and the client's own time (client_ms)");
   command->callback([args, &global] {
     ServiceClient client(args->server, client_options(*args));
     const PreparedQuery query = prepare(*args, client, global);
@@ -115,6 +121,7 @@ void add_localize_subcommand(CLI::App* client, const GlobalOptions& global) {
                             {"image", query.encoded.image.size()},
                             {"image_format", image_format_name(query.encoded.format)},
                             {"global_descriptor", descriptor_bytes}};
+      json["client_ms"] = client_timings_json(query.encoded.timings);
       std::printf("%s\n", json.dump(2).c_str());
     } else if (reply.body.value("localized", false)) {
       const nlohmann::json& pose = reply.body["pose"];
@@ -147,7 +154,8 @@ void add_bench_subcommand(CLI::App* client, const GlobalOptions& global) {
       "Load-test a server: prepare one query as `client localize` does, then send it from --concurrency clients "
       "back to back for --duration seconds (with --malformed, a seeded share of hostile requests). Prints JSON: "
       "requests/s, latency p50/p90/p99/mean/max (ms) of the valid requests answered 200, statuses overall and by kind "
-      "(0: no answer), errors = answers other than expected.\n"
+      "(0: no answer), errors = answers other than expected, and client_ms: the client's own time to prepare the "
+      "query (obfuscation and descriptor, side by side).\n"
       "Exit codes: 0 no errors, 3 some requests failed, 1 error, 2 bad command line.");
   add_common_options(command, args.get());
   command->add_option("--concurrency", args->load.concurrency, "Clients sending at once")->capture_default_str();
@@ -193,6 +201,7 @@ void add_bench_subcommand(CLI::App* client, const GlobalOptions& global) {
     });
     nlohmann::json json = report.to_json();
     json["server"] = args->server;
+    json["client_ms"] = client_timings_json(query.encoded.timings);
     json["bytes_per_request"] = query.encoded.image.size() +
                                 (query.encoded.global_descriptor ? query.encoded.global_descriptor->size() * 4 : 0);
     std::printf("%s\n", json.dump(2).c_str());

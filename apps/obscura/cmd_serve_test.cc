@@ -170,6 +170,12 @@ TEST_F(ServeCliTest, ClientPrintsThePoseOfLocalizeAndBenchReports) {
   EXPECT_GE(report["requests"].get<int>(), 1);
   EXPECT_GT(report["requests_per_second"].get<double>(), 0);
   EXPECT_GE(report["latency_ms"]["p99"].get<double>(), report["latency_ms"]["p50"].get<double>());
+  // The client's own time: obfuscation beside the descriptor of the original, so the whole
+  // takes at least the longer of the two.
+  const nlohmann::json& own = report["client_ms"];
+  EXPECT_GT(own["obfuscate"].get<double>(), 0);
+  EXPECT_GT(own["descriptor"].get<double>(), 0);
+  EXPECT_GE(own["total"].get<double>(), std::max(own["obfuscate"].get<double>(), own["descriptor"].get<double>()));
 }
 
 TEST_F(ServeCliTest, SigtermFinishesTheRequestInFlightAndExitsZero) {

@@ -1,6 +1,7 @@
 #include "obscura/service/client.h"
 
 #include <chrono>
+#include <future>
 
 #include <httplib.h>
 
@@ -8,6 +9,7 @@
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/retrieval/vlad.h"
 #include "obscura/util/error.h"
+#include "obscura/util/stopwatch.h"
 
 namespace obscura {
 namespace fs = std::filesystem;
@@ -60,14 +62,27 @@ QueryEncoder::QueryEncoder(const MapInfo& map, const std::optional<std::string>&
 QueryEncoder::~QueryEncoder() = default;
 
 EncodedQuery QueryEncoder::encode(const cv::Mat& original, const std::string& name, uint64_t seed) const {
-  const ObfuscatedImage obfuscated = impl_->obfuscator->apply(original, {impl_->models_dir, seed, name});
+  const Stopwatch total;
   EncodedQuery query;
+  const auto describe = [&](const cv::Mat& photo) {
+    const Stopwatch watch;
+    query.global_descriptor = vlad_encode(*impl_->vocabulary, impl_->retrieval_extractor->extract(photo));
+    query.timings.descriptor_ms = watch.total_ms();
+  };
+  // The descriptor of the original photo needs nothing from the obfuscation: on a phone's
+  // second core it costs no waiting.
+  std::future<void> descriptor;
+  if (impl_->vocabulary && !impl_->describe_sent_photo) {
+    descriptor = std::async(std::launch::async, describe, std::cref(original));
+  }
+  const Stopwatch obfuscation;
+  const ObfuscatedImage obfuscated = impl_->obfuscator->apply(original, {impl_->models_dir, seed, name});
   query.format = auto_image_format(obfuscated);
   query.image = encode_image(obfuscated.image, query.format);
-  if (impl_->vocabulary) {
-    const cv::Mat described = impl_->describe_sent_photo ? decode_image(query.image, {}, name) : original;
-    query.global_descriptor = vlad_encode(*impl_->vocabulary, impl_->retrieval_extractor->extract(described));
-  }
+  query.timings.obfuscate_ms = obfuscation.total_ms();
+  if (descriptor.valid()) descriptor.get();
+  if (impl_->vocabulary && impl_->describe_sent_photo) describe(decode_image(query.image, {}, name));
+  query.timings.total_ms = total.total_ms();
   return query;
 }
 

@@ -43,6 +43,14 @@ struct EncodedQuery {
   std::string image;
   ImageFormat format = ImageFormat::png;
   std::optional<Eigen::VectorXf> global_descriptor;
+  // The client's own time (ms): obfuscating and encoding the image, computing the
+  // descriptor, and both together (they run side by side where the descriptor is of the
+  // original photo, so `total` is near the longer of the two).
+  struct Timings {
+    double obfuscate_ms = 0;
+    double descriptor_ms = 0;
+    double total_ms = 0;
+  } timings;
 };
 
 // The client side of the service: everything that touches the original photo happens
