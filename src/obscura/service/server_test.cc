@@ -64,7 +64,7 @@ TEST_F(ServerTest, MalformedRequestsGetTheirDocumentedStatusAndServingContinues)
     connection.send(request);
     return connection.receive_all();
   };
-  auto body_of = [&](const std::vector<MultipartPart>& parts) { return multipart_body(parts, boundary); };
+  auto body_of = [&](const std::vector<Part>& parts) { return multipart_body(parts, boundary); };
   auto post = [&](const std::string& body, const std::string& key = kApiKey) {
     return send(post_request(body, multipart, body.size(), key));
   };

@@ -41,13 +41,13 @@ using testing::Part;
 using testing::RawConnection;
 using testing::status_of;
 
-std::string post_request(const std::string& body, const std::string& content_type, size_t content_length,
+inline std::string post_request(const std::string& body, const std::string& content_type, size_t content_length,
                          const std::string& key = kApiKey) {
   return testing::localize_request(body, content_type, content_length, key);
 }
 
 // A bilevel PNG whose header claims 20000x20000 pixels (valid CRC): a decompression bomb.
-std::string png_claiming_20000_squared() {
+inline std::string png_claiming_20000_squared() {
   cv::Mat small(16, 16, CV_8UC1, cv::Scalar(255));
   std::string png = encode_image(small, ImageFormat::bilevel_png);
   for (const int offset : {16, 20}) {
@@ -58,7 +58,7 @@ std::string png_claiming_20000_squared() {
   return png;
 }
 
-bool same_pose(const nlohmann::json& a, const nlohmann::json& b) { return a["qvec"] == b["qvec"] && a["tvec"] == b["tvec"]; }
+inline bool same_pose(const nlohmann::json& a, const nlohmann::json& b) { return a["qvec"] == b["qvec"] && a["tvec"] == b["tvec"]; }
 
 // A server of its own, for tests that change the limits or fill the workers.
 class RunningServer {
@@ -80,7 +80,7 @@ class RunningServer {
   std::thread thread_;
 };
 
-ServerOptions small_server_options() {
+inline ServerOptions small_server_options() {
   ServerOptions options;
   options.port = 0;
   options.threads = 1;
@@ -90,7 +90,7 @@ ServerOptions small_server_options() {
   return options;
 }
 
-std::string gzip(const std::string& bytes) {
+inline std::string gzip(const std::string& bytes) {
   z_stream stream{};
   deflateInit2(&stream, 9, Z_DEFLATED, 16 + MAX_WBITS, 8, Z_DEFAULT_STRATEGY);
   std::string out(deflateBound(&stream, bytes.size()), '\0');
@@ -104,14 +104,14 @@ std::string gzip(const std::string& bytes) {
   return out;
 }
 
-std::string error_type_of(const std::string& response) {
+inline std::string error_type_of(const std::string& response) {
   const size_t body = response.find("\r\n\r\n");
   if (body == std::string::npos) return "";
   const nlohmann::json json = nlohmann::json::parse(response.substr(body + 4), nullptr, false);
   return json.is_object() && json.contains("error") ? json["error"].value("type", "") : "";
 }
 
-std::string round_trip(int port, const std::string& request) {
+inline std::string round_trip(int port, const std::string& request) {
   RawConnection connection(port);
   EXPECT_TRUE(connection.connected());
   connection.send(request);
