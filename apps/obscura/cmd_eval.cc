@@ -141,8 +141,8 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
   eval->add_option("--retrieval-features", args->retrieval_features, "Local features VLAD aggregates")
       ->capture_default_str();
   eval->add_option("--retrieval-feature-set", args->retrieval_feature_settings,
-                   "Setting key=value of the retrieval features, e.g. max_size=640 (the client computes them on "
-                   "its phone)");
+                   "Setting key=value of the retrieval features (the client computes them on its phone; default "
+                   "max_size=640; max_size=1600 is the full-size description of maps built before that default)");
   eval->add_option("--retrieval-set", args->retrieval_settings, "VLAD option key=value");
   eval->add_option("--thresholds", args->thresholds, "Recall thresholds 'metres,degrees;...'")->capture_default_str();
   eval->add_option("--seed", args->seed, "Seed for obfuscation and retrieval training")->capture_default_str();

@@ -91,8 +91,8 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
   build->add_option("--retrieval-features", args->retrieval_features, "Local features VLAD aggregates")
       ->capture_default_str();
   build->add_option("--retrieval-feature-set", args->retrieval_feature_settings,
-                    "Setting key=value of the retrieval features, e.g. max_size=640 (the client computes them on "
-                    "its phone)");
+                    "Setting key=value of the retrieval features (the client computes them on its phone; default "
+                    "max_size=640; max_size=1600 is the full-size description of maps built before that default)");
   build->add_option("--retrieval-set", args->retrieval_settings, "VLAD option key=value (clusters, pca, ...)");
   build->add_option("--image-format", args->image_format, "Storage of obfuscated images: auto, jpg, png, bilevel-png, pbm-zst")
       ->capture_default_str();

@@ -29,7 +29,9 @@ RetrievalConfig retrieval_config_from_options(const std::string& method, const s
       hloc_file_option(method, "--retrieval") ? RetrievalMethod::kNone : parse_retrieval_method(method, "--retrieval");
   config.source = parse_retrieval_source(source, "--retrieval-source");
   config.extractor = extractor;
-  config.extractor_params = Params::parse(extractor_settings, "--retrieval-feature-set");
+  // Each setting given replaces the default of its key (max_size=640 stays unless given).
+  const Params given = Params::parse(extractor_settings, "--retrieval-feature-set");
+  for (const auto& [key, value] : given.values()) config.extractor_params.set(key, value);
   config.params = Params::parse(settings, "--retrieval-set");
   return config;
 }

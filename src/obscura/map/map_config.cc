@@ -89,6 +89,12 @@ std::string retrieval_source_name(RetrievalSource source) {
   return source == RetrievalSource::kOriginal ? "original" : "obfuscated";
 }
 
+Params default_retrieval_extractor_params() {
+  Params params;
+  params.set("max_size", "640");
+  return params;
+}
+
 nlohmann::json RetrievalConfig::to_json() const {
   return {{"method", retrieval_method_name(method)},
           {"source", retrieval_source_name(source)},
@@ -108,8 +114,26 @@ RetrievalConfig RetrievalConfig::from_json(const nlohmann::json& json) {
   return config;
 }
 
+namespace {
+
+// The retrieval extractor's settings as it reads them. XFeat's need its model to be built,
+// so they are compared as written.
+std::string extractor_identity(const RetrievalConfig& config) {
+  if (config.extractor == "xfeat") return config.extractor + params_to_json(config.extractor_params).dump();
+  return make_extractor(config.extractor, config.extractor_params, {})->signature();
+}
+
+nlohmann::json without_extractor_params(RetrievalConfig config) {
+  config.extractor_params = Params();
+  return config.to_json();
+}
+
+}  // namespace
+
 bool same_retrieval_settings(const nlohmann::json& stored, const RetrievalConfig& config) {
-  return RetrievalConfig::from_json(stored).to_json() == config.to_json();
+  const RetrievalConfig old = RetrievalConfig::from_json(stored);
+  return without_extractor_params(old) == without_extractor_params(config) &&
+         extractor_identity(old) == extractor_identity(config);
 }
 
 }  // namespace obscura

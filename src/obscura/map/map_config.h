@@ -45,14 +45,20 @@ enum class RetrievalSource { kOriginal, kObfuscated };
 RetrievalSource parse_retrieval_source(const std::string& name, const std::string& field = "retrieval.source");
 std::string retrieval_source_name(RetrievalSource source);
 
+// max_size=640: see RetrievalConfig::extractor_params.
+Params default_retrieval_extractor_params();
+
 // How references are retrieved for a query. Extra VLAD options go in `params`.
 struct RetrievalConfig {
   RetrievalMethod method = RetrievalMethod::kVlad;
   RetrievalSource source = RetrievalSource::kOriginal;
   std::string extractor = "rootsift";  // local features VLAD aggregates
   // Settings of that extractor (max_size, max_keypoints, ...). The client computes the
-  // query's descriptor on its phone with exactly these, so they are part of the map.
-  Params extractor_params;
+  // query's descriptor on its phone with exactly these, so they are part of the map. The
+  // photo is described at 640 px: 7.3x less CPU than at full size, and the nearest
+  // reference ranks as high or higher on every shared scene (docs/performance.md). Maps
+  // built before this default read as the extractor's own defaults (full size).
+  Params extractor_params = default_retrieval_extractor_params();
   Params params;
 
   nlohmann::json to_json() const;
@@ -60,7 +66,9 @@ struct RetrievalConfig {
 };
 
 // Whether retrieval settings stored in a map (possibly by an older Obscura, without the
-// fields added since, which read as their defaults) are `config`.
+// fields added since, which read as the extractor's defaults) are `config`. The extractor
+// settings are compared as the extractor reads them, so that defaults spelled out
+// (`--retrieval-feature-set max_size=1600` for RootSIFT) equal an old map's none.
 bool same_retrieval_settings(const nlohmann::json& stored, const RetrievalConfig& config);
 
 }  // namespace obscura

@@ -23,18 +23,28 @@ TEST(MapConfig, RetrievalSettingsRoundTripThroughTheirNames) {
   EXPECT_THROW(parse_retrieval_source("canny"), Error);
 }
 
-TEST(MapConfig, RetrievalExtractorSettingsAreStoredAndOldMapsReadAsTheDefaults) {
+TEST(MapConfig, RetrievalExtractorSettingsAreStoredAndOldMapsReadAsTheExtractorDefaults) {
   RetrievalConfig config;
   config.extractor_params.set("max_size", "640");
   const RetrievalConfig back = RetrievalConfig::from_json(config.to_json());
   EXPECT_EQ(back.extractor_params.get_int("max_size", 0), 640);
 
+  // New maps describe photos at 640 px.
+  EXPECT_EQ(RetrievalConfig{}.extractor_params.get_int("max_size", 0), 640);
+  EXPECT_TRUE(same_retrieval_settings(RetrievalConfig{}.to_json(), config));
+
   nlohmann::json old_map = RetrievalConfig{}.to_json();
   old_map.erase("extractor_params");
   EXPECT_TRUE(RetrievalConfig::from_json(old_map).extractor_params.values().empty());
-  // An older map is reused by eval and resumed by map build with the default settings.
-  EXPECT_TRUE(same_retrieval_settings(old_map, RetrievalConfig{}));
-  EXPECT_FALSE(same_retrieval_settings(old_map, config));
+  // An older map (RootSIFT's defaults: full size) is not what the new default asks for,
+  // and is reused by eval and resumed by map build with those defaults spelled out.
+  EXPECT_FALSE(same_retrieval_settings(old_map, RetrievalConfig{}));
+  RetrievalConfig full_size;
+  full_size.extractor_params.set("max_size", "1600");
+  EXPECT_TRUE(same_retrieval_settings(old_map, full_size));
+  nlohmann::json empty_params = RetrievalConfig{}.to_json();
+  empty_params["extractor_params"] = nlohmann::json::object();
+  EXPECT_TRUE(same_retrieval_settings(empty_params, full_size));
 
   nlohmann::json bad = config.to_json();
   bad["extractor_params"] = "max_size=640";
