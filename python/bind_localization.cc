@@ -144,6 +144,7 @@ void bind_localization(py::module_& m) {
             options.obfuscation = ObfuscationScheme::parse(obfuscation);
             options.features.extractor = features;
             options.retrieval.method = parse_retrieval_method(retrieval, "retrieval");
+            options.retrieval.extractor_params = retrieval_extractor_defaults(options.obfuscation.method);
             options.seed = seed;
             options.jobs = jobs;
             options.exclude = exclude;

@@ -142,7 +142,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   eval->add_option("--retrieval-feature-set", args->retrieval_feature_settings,
                    "Setting key=value of the retrieval features (the client computes them on its phone; default "
-                   "max_size=640; max_size=1600 is the full-size description of maps built before that default)");
+                   "max_size=640 for private schemes; max_size=1600 is the full size maps of them were built with before)");
   eval->add_option("--retrieval-set", args->retrieval_settings, "VLAD option key=value");
   eval->add_option("--thresholds", args->thresholds, "Recall thresholds 'metres,degrees;...'")->capture_default_str();
   eval->add_option("--seed", args->seed, "Seed for obfuscation and retrieval training")->capture_default_str();
@@ -190,7 +190,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global) {
           "--query-set");
     }
     options.features = feature_config_from_options(args->features, args->feature_settings);
-    options.retrieval = retrieval_config_from_options(args->retrieval, args->retrieval_source,
+    options.retrieval = retrieval_config_from_options(options.map_obfuscation, args->retrieval, args->retrieval_source,
                                                       args->retrieval_features, args->retrieval_feature_settings,
                                                       args->retrieval_settings);
     options.localize = localize_options_from(args->localize);

@@ -92,7 +92,7 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   build->add_option("--retrieval-feature-set", args->retrieval_feature_settings,
                     "Setting key=value of the retrieval features (the client computes them on its phone; default "
-                    "max_size=640; max_size=1600 is the full-size description of maps built before that default)");
+                    "max_size=640 for private schemes; max_size=1600 is the full size maps of them were built with before)");
   build->add_option("--retrieval-set", args->retrieval_settings, "VLAD option key=value (clusters, pca, ...)");
   build->add_option("--image-format", args->image_format, "Storage of obfuscated images: auto, jpg, png, bilevel-png, pbm-zst")
       ->capture_default_str();
@@ -107,7 +107,7 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
     options.model_dir = args->model;
     options.obfuscation = scheme_from_options(args->obfuscation, args->settings, "--set");
     options.features = feature_config_from_options(args->features, args->feature_settings);
-    options.retrieval = retrieval_config_from_options(args->retrieval, args->retrieval_source,
+    options.retrieval = retrieval_config_from_options(options.obfuscation, args->retrieval, args->retrieval_source,
                                                       args->retrieval_features, args->retrieval_feature_settings,
                                                       args->retrieval_settings);
     options.image_format = args->image_format;

@@ -18,8 +18,8 @@ FeatureConfig feature_config_from_options(const std::string& name, const std::ve
   return FeatureConfig::parse(name, Params::parse(settings, "--feature-set"));
 }
 
-RetrievalConfig retrieval_config_from_options(const std::string& method, const std::string& source,
-                                              const std::string& extractor,
+RetrievalConfig retrieval_config_from_options(const ObfuscationScheme& scheme, const std::string& method,
+                                              const std::string& source, const std::string& extractor,
                                               const std::vector<std::string>& extractor_settings,
                                               const std::vector<std::string>& settings) {
   RetrievalConfig config;
@@ -29,7 +29,8 @@ RetrievalConfig retrieval_config_from_options(const std::string& method, const s
       hloc_file_option(method, "--retrieval") ? RetrievalMethod::kNone : parse_retrieval_method(method, "--retrieval");
   config.source = parse_retrieval_source(source, "--retrieval-source");
   config.extractor = extractor;
-  // Each setting given replaces the default of its key (max_size=640 stays unless given).
+  // Each setting given replaces the scheme's default of its key.
+  config.extractor_params = retrieval_extractor_defaults(scheme.method);
   const Params given = Params::parse(extractor_settings, "--retrieval-feature-set");
   for (const auto& [key, value] : given.values()) config.extractor_params.set(key, value);
   config.params = Params::parse(settings, "--retrieval-set");

@@ -20,9 +20,10 @@ ObfuscationScheme scheme_from_options(const std::string& name, const std::vector
 FeatureConfig feature_config_from_options(const std::string& name, const std::vector<std::string>& settings);
 
 // `--retrieval vlad|none|hloc:FILE --retrieval-source original|obfuscated --retrieval-features NAME
-//  --retrieval-set key=value ...`.
-RetrievalConfig retrieval_config_from_options(const std::string& method, const std::string& source,
-                                              const std::string& extractor,
+//  --retrieval-feature-set key=value ... --retrieval-set key=value ...` for a map of `scheme`
+// (whose method chooses the retrieval extractor's defaults).
+RetrievalConfig retrieval_config_from_options(const ObfuscationScheme& scheme, const std::string& method,
+                                              const std::string& source, const std::string& extractor,
                                               const std::vector<std::string>& extractor_settings,
                                               const std::vector<std::string>& settings);
 

@@ -205,8 +205,8 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
                       map_references_match(existing, map_model, feature_signature(options.features, options.models_dir));
     if (!same && shared_map) {
       fail("{}: this map was built with other settings (obfuscation, features, retrieval, seed, reference "
-           "poses or the set of references) than this evaluation; give another --map or remove it (maps built "
-           "before the retrieval descriptor's default became max_size=640 are reused with "
+           "poses or the set of references) than this evaluation; give another --map or remove it (maps of private "
+           "schemes built before their retrieval descriptor's default became max_size=640 are reused with "
            "--retrieval-feature-set max_size=1600)",
            map_path.string());
     }

@@ -89,9 +89,9 @@ std::string retrieval_source_name(RetrievalSource source) {
   return source == RetrievalSource::kOriginal ? "original" : "obfuscated";
 }
 
-Params default_retrieval_extractor_params() {
+Params retrieval_extractor_defaults(const std::string& scheme_method) {
   Params params;
-  params.set("max_size", "640");
+  if (scheme_method != "original") params.set("max_size", "640");
   return params;
 }
 

@@ -45,8 +45,12 @@ enum class RetrievalSource { kOriginal, kObfuscated };
 RetrievalSource parse_retrieval_source(const std::string& name, const std::string& field = "retrieval.source");
 std::string retrieval_source_name(RetrievalSource source);
 
-// max_size=640: see RetrievalConfig::extractor_params.
-Params default_retrieval_extractor_params();
+// The retrieval extractor's settings a map of `scheme_method` gets unless told otherwise.
+// Private schemes: the photo is described at 640 px, 7.3x less CPU on the client than at
+// full size, with the nearest reference ranked as high or higher on every shared scene
+// (docs/performance.md). "original": the extractor's defaults, because the query's
+// RootSIFT then comes free from the SIFT it is matched with.
+Params retrieval_extractor_defaults(const std::string& scheme_method);
 
 // How references are retrieved for a query. Extra VLAD options go in `params`.
 struct RetrievalConfig {
@@ -54,11 +58,9 @@ struct RetrievalConfig {
   RetrievalSource source = RetrievalSource::kOriginal;
   std::string extractor = "rootsift";  // local features VLAD aggregates
   // Settings of that extractor (max_size, max_keypoints, ...). The client computes the
-  // query's descriptor on its phone with exactly these, so they are part of the map. The
-  // photo is described at 640 px: 7.3x less CPU than at full size, and the nearest
-  // reference ranks as high or higher on every shared scene (docs/performance.md). Maps
-  // built before this default read as the extractor's own defaults (full size).
-  Params extractor_params = default_retrieval_extractor_params();
+  // query's descriptor on its phone with exactly these, so they are part of the map. Empty:
+  // the extractor's own defaults, as maps built before the setting existed read.
+  Params extractor_params;
   Params params;
 
   nlohmann::json to_json() const;

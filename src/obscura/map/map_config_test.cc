@@ -29,16 +29,17 @@ TEST(MapConfig, RetrievalExtractorSettingsAreStoredAndOldMapsReadAsTheExtractorD
   const RetrievalConfig back = RetrievalConfig::from_json(config.to_json());
   EXPECT_EQ(back.extractor_params.get_int("max_size", 0), 640);
 
-  // New maps describe photos at 640 px.
-  EXPECT_EQ(RetrievalConfig{}.extractor_params.get_int("max_size", 0), 640);
-  EXPECT_TRUE(same_retrieval_settings(RetrievalConfig{}.to_json(), config));
+  // New maps of private schemes describe photos at 640 px; of originals, as the SIFT matched.
+  EXPECT_EQ(retrieval_extractor_defaults("segment").get_int("max_size", 0), 640);
+  EXPECT_TRUE(retrieval_extractor_defaults("original").values().empty());
 
   nlohmann::json old_map = RetrievalConfig{}.to_json();
   old_map.erase("extractor_params");
   EXPECT_TRUE(RetrievalConfig::from_json(old_map).extractor_params.values().empty());
-  // An older map (RootSIFT's defaults: full size) is not what the new default asks for,
-  // and is reused by eval and resumed by map build with those defaults spelled out.
-  EXPECT_FALSE(same_retrieval_settings(old_map, RetrievalConfig{}));
+  // An older map (RootSIFT's defaults: full size) is reused by eval and resumed by map
+  // build with those defaults, left out or spelled out, and not with another size.
+  EXPECT_TRUE(same_retrieval_settings(old_map, RetrievalConfig{}));
+  EXPECT_FALSE(same_retrieval_settings(old_map, config));
   RetrievalConfig full_size;
   full_size.extractor_params.set("max_size", "1600");
   EXPECT_TRUE(same_retrieval_settings(old_map, full_size));
