@@ -3,13 +3,19 @@
 # one after the other on one core, for SECONDS; prints executions and findings per target.
 # Usage: scripts/fuzz.sh SECONDS [TARGET...]   (targets: image_decode privacy_guard
 #   localize_request colmap_text colmap_binary map_database hloc_h5 label_map params)
+#        scripts/fuzz.sh --build-only            (compile every target and the seed maker; CI)
 # Corpora grow in build-fuzz/corpus/TARGET (seeded from ../shared/data, never committed);
 # crashes land in build-fuzz/findings/TARGET; every run is appended to build-fuzz/fuzz-runs.tsv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+build_only=0
+if [ "${1:-}" = --build-only ]; then
+  build_only=1
+  set -- 0
+fi
 if [ $# -lt 1 ] || ! [[ "$1" =~ ^[0-9]+$ ]]; then
-  echo "usage: scripts/fuzz.sh SECONDS [TARGET...]" >&2
+  echo "usage: scripts/fuzz.sh SECONDS [TARGET...] | --build-only" >&2
   exit 2
 fi
 seconds="$1"
@@ -28,6 +34,10 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 -DCMAKE_DISABLE_PRECOMPILE_HEADERS=ON "${launcher[@]}" >/dev/null
 fi
 cmake --build "$build" -j "${FUZZ_BUILD_JOBS:-2}" --target obscura_fuzz_seeds "${targets[@]/%/_fuzz}"
+if [ "$build_only" = 1 ]; then
+  echo "fuzz.sh: built ${#targets[@]} targets and the seed maker in $build"
+  exit 0
+fi
 
 data="${OBSCURA_DATA:-$PWD/../shared/data}"
 seeds="$build/seeds"
