@@ -254,8 +254,11 @@ class AnonymizeObfuscator : public Obfuscator {
       const int pad = std::max(4, std::max(box.width, box.height) / 10);
       const cv::Rect roi = cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) & bounds;
       cv::Mat segmentation, background, foreground;
-      // GrabCut draws its initial clustering from OpenCV's thread-local generator.
-      cv::theRNG().state = seed ^ static_cast<uint64_t>(box.x * 73856093 ^ box.y * 19349663);
+      // GrabCut draws its initial clustering from OpenCV's thread-local generator. The box's
+      // hash wraps in 32 bits and is sign-extended, as the int arithmetic it replaces did
+      // (that overflowed, which UBSan reported), so seeded outputs stay as they were.
+      const uint32_t box_hash = static_cast<uint32_t>(box.x) * 73856093u ^ static_cast<uint32_t>(box.y) * 19349663u;
+      cv::theRNG().state = seed ^ static_cast<uint64_t>(static_cast<int64_t>(static_cast<int32_t>(box_hash)));
       cv::grabCut(image(roi), segmentation, box - roi.tl(), background, foreground, 3, cv::GC_INIT_WITH_RECT);
       cv::Mat object = (segmentation == cv::GC_FGD) | (segmentation == cv::GC_PR_FGD);
       // GrabCut can lose a small or low-contrast object entirely; hiding the whole box
