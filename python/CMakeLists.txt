@@ -17,8 +17,20 @@ if(OBSCURA_BUILD_TESTS)
     add_test(NAME python_module
              COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/tests"
              WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+    set(python_test_environment "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};OBSCURA_CLI=$<TARGET_FILE:obscura_cli>")
+    if(CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+      # Python itself is not instrumented, so a sanitizer build's module needs the ASan
+      # runtime loaded first, and libstdc++ with it (ASan finds the real __cxa_throw only in
+      # libraries loaded at start); what Python keeps allocated at exit is not Obscura's leak.
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                      OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+      execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                      OUTPUT_VARIABLE cxx_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+      list(APPEND python_test_environment "LD_PRELOAD=${asan_runtime} ${cxx_runtime}"
+           "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1")
+    endif()
     set_tests_properties(python_module PROPERTIES
       LABELS python TIMEOUT 900
-      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};OBSCURA_CLI=$<TARGET_FILE:obscura_cli>")
+      ENVIRONMENT "${python_test_environment}")
   endif()
 endif()

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <queue>
 #include <unordered_map>
 #include <vector>
@@ -24,10 +25,23 @@ struct LabImage {
   cv::Mat gradient;  // CV_32FC1, colour gradient magnitude (Lab units per pixel)
 };
 
+// OpenCV 4.6 fills its CIELAB tables on the first conversion, unguarded: two threads
+// converting their first images at once both fill them, and one set leaks (the sanitizer
+// suite's LeakSanitizer found 4.6 MB of them, from obfuscate_batch's threads). Converting
+// one pixel once, before any thread can, fills them exactly once.
+void fill_opencv_lab_tables_once() {
+  static std::once_flag filled;
+  std::call_once(filled, [] {
+    cv::Mat lab;
+    cv::cvtColor(cv::Mat(1, 1, CV_32FC3, cv::Scalar(0.5, 0.5, 0.5)), lab, cv::COLOR_BGR2Lab);
+  });
+}
+
 LabImage lab_and_gradient(const cv::Mat& bgr, double smoothing) {
   LabImage out;
   cv::Mat as_float;
   bgr.convertTo(as_float, CV_32FC3, 1.0 / 255.0);
+  fill_opencv_lab_tables_once();
   cv::cvtColor(as_float, out.lab, cv::COLOR_BGR2Lab);
   if (smoothing > 0) cv::GaussianBlur(out.lab, out.lab, cv::Size(), smoothing, smoothing, cv::BORDER_REFLECT_101);
   cv::Mat dx, dy;
