@@ -47,6 +47,7 @@ const Localizer& localizer_for(const std::string& scheme) {
     build.images_dir = scene_dir() / "images";
     build.model_dir = scene_dir() / "sparse";
     build.obfuscation = ObfuscationScheme::parse(scheme);
+    build.retrieval.extractor_params = retrieval_extractor_defaults(build.obfuscation.method);  // as `map build`
     build.jobs = 2;
     build.models_dir = models_dir();
     build.exclude = {kQuery};
