@@ -24,14 +24,10 @@ namespace {
 // nearest rows (structure of arrays, so the loop is branch-free and vectorizes). `row` is
 // the query's index; rows arrive in increasing order, so strict comparisons keep the
 // lowest index on ties.
-[[gnu::target_clones("avx2", "default")]] void distances_and_columns(float* __restrict values, int columns,
-                                                                    float query_norm,
-                                                                    const float* __restrict database_norms,
-                                                                    int row, bool update_columns,
-                                                                    float* __restrict best_distance,
-                                                                    int* __restrict best,
-                                                                    float* __restrict second_distance,
-                                                                    int* __restrict second) {
+void distances_and_columns(float* __restrict values, int columns, float query_norm,
+                           const float* __restrict database_norms, int row, bool update_columns,
+                           float* __restrict best_distance, int* __restrict best, float* __restrict second_distance,
+                           int* __restrict second) {
   for (int c = 0; c < columns; ++c) values[c] = std::max(0.0f, query_norm + database_norms[c] - 2 * values[c]);
   if (!update_columns) return;
   // After the first rows few values beat a column's second nearest: test a chunk first and
@@ -51,7 +47,7 @@ namespace {
 }
 
 // The two nearest columns of one row: eight interleaved scans, then merged.
-[[gnu::target_clones("avx2", "default")]] RowNearest row_two_nearest(const float* __restrict values, int columns) {
+RowNearest row_two_nearest(const float* __restrict values, int columns) {
   constexpr int kLanes = 8;
   float best_distance[kLanes], second_distance[kLanes];
   int best[kLanes], second[kLanes];

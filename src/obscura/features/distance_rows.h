@@ -44,8 +44,9 @@ struct ColumnNearest {
 // Turns `values` (the dot products of query row `row` with every column) into squared
 // distances (in place, or in registers), folds them into `columns` when given, and
 // returns the row's two nearest columns. Rows must arrive in increasing order. With
-// `vectorized` and AVX2, one fused pass does it; the portable loops give the same result
-// bit for bit and run otherwise.
+// `vectorized` and AVX2, one fused pass does it; otherwise the portable loops (what a CPU
+// without AVX2 runs, built for no particular instruction set) give the same result bit
+// for bit.
 RowNearest scan_distance_row(float* values, int columns, float query_norm, const float* database_norms, int row,
                              const ColumnNearest* column_nearest, bool vectorized);
 

@@ -107,12 +107,19 @@ fs::path fake_colmap(const fs::path& dir, const std::string& listing) {
   return fake;
 }
 
-// A step that fails ends the run with a one-line reason: the last line COLMAP logged.
-TEST(ColmapRunner, FailingStepReportsTheLastLogLine) {
-  const fs::path dir = testing::temp_dir("colmap_failing");
+// A temporary folder with images/a.jpg and images/b.jpg (their bytes never read: the
+// fake COLMAP fails or is refused before).
+fs::path folder_with_two_images(const std::string& name) {
+  const fs::path dir = testing::temp_dir(name);
   fs::create_directories(dir / "images");
   std::ofstream(dir / "images" / "a.jpg") << "x";
   std::ofstream(dir / "images" / "b.jpg") << "x";
+  return dir;
+}
+
+// A step that fails ends the run with a one-line reason: the last line COLMAP logged.
+TEST(ColmapRunner, FailingStepReportsTheLastLogLine) {
+  const fs::path dir = folder_with_two_images("colmap_failing");
   ColmapOptions options;
   options.executable = fake_colmap(dir, help_listing("SiftExtraction")).string();
   const std::string message =
@@ -125,10 +132,7 @@ TEST(ColmapRunner, FailingStepReportsTheLastLogLine) {
 // A COLMAP whose options were renamed (FeatureExtraction.* after 3.8) is refused before
 // any step runs, naming each option it lacks.
 TEST(ColmapRunner, RenamedOptionsAreRefusedBeforeAnyStep) {
-  const fs::path dir = testing::temp_dir("colmap_renamed");
-  fs::create_directories(dir / "images");
-  std::ofstream(dir / "images" / "a.jpg") << "x";
-  std::ofstream(dir / "images" / "b.jpg") << "x";
+  const fs::path dir = folder_with_two_images("colmap_renamed");
   ColmapOptions options;
   options.executable = fake_colmap(dir, help_listing("FeatureExtraction")).string();
   const std::string message =
