@@ -256,12 +256,17 @@ void BM_RelativePoseRansac(benchmark::State& state) {
 }
 BENCHMARK(BM_RelativePoseRansac)->Unit(benchmark::kMillisecond);
 
-// 10 references x 100 matches, 1 px noise, 50 % outliers.
-void BM_E5p1Ransac(benchmark::State& state) {
+// 10 references x 100 matches, 1 px noise, 50 % outliers (/0), or 20 % outliers with the
+// first reference and 90 % with the nine others (/1, one reference sharing the scene);
+// E5+1's sixth match sampled or the scale by consensus (semi_generalized_pose.h). The
+// counter is the mean number of samples drawn before the stopping rule ended RANSAC.
+void BM_E5p1Ransac(benchmark::State& state, QueryScale scale) {
+  const bool one_good_reference = state.range(0) == 1;
   Random random(5);
   const PoseMatrix query = random_view(random);
   std::vector<ReferenceView> views;
   for (int v = 0; v < 10; ++v) {
+    const double outliers = one_good_reference ? (v == 0 ? 0.2 : 0.9) : 0.5;
     const PoseMatrix reference = random_view(random);
     ReferenceView view;
     view.cam_from_world = reference.to_rigid();
@@ -270,7 +275,7 @@ void BM_E5p1Ransac(benchmark::State& state) {
       const Eigen::Vector3d X(random.uniform(-5, 5), random.uniform(-2, 2), random.uniform(-2, 2));
       Eigen::Vector2d q, r;
       if (!project(query, X, &q) || !project(reference, X, &r)) continue;
-      if (random.uniform() < 0.5) {
+      if (random.uniform() < outliers) {
         q = Eigen::Vector2d(random.uniform(0, 1000), random.uniform(0, 800));
         r = Eigen::Vector2d(random.uniform(0, 1000), random.uniform(0, 800));
       }
@@ -280,14 +285,19 @@ void BM_E5p1Ransac(benchmark::State& state) {
     views.push_back(std::move(view));
   }
   SemiGeneralizedPoseOptions options;
+  options.scale = scale;
+  double iterations = 0;
   for (auto _ : state) {
     ++options.ransac.seed;
     const PoseEstimate estimate = estimate_semi_generalized_pose(kCamera, views, options);
     if (!estimate.success) state.SkipWithError("estimation failed");
+    iterations += estimate.statistics.iterations;
     benchmark::DoNotOptimize(estimate.cam_from_world);
   }
+  state.counters["samples"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_E5p1Ransac)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_E5p1Ransac, sampled, QueryScale::kSampled)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_E5p1Ransac, consensus, QueryScale::kConsensus)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace obscura

@@ -90,6 +90,10 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "E5+1: also match again along the pose's epipolar lines in every reference, triangulate the "
                       "completed tracks and keep their pose when more of their points agree with it")
       ->capture_default_str();
+  command->add_option("--e5p1-scale", args->e5p1_scale,
+                      "E5+1: how a sample fixes the scale of the query's translation: consensus (the scale most "
+                      "matches with the other references agree with) or sampled (one more match, the paper's sample)")
+      ->capture_default_str();
   command->add_option("--guided-rounds", o.guided.rounds,
                       "Rounds of matching again along the epipolar lines of the pose found, then re-estimating")
       ->capture_default_str();
@@ -116,6 +120,7 @@ LocalizeOptions localize_options_from(const LocalizeArgs& args) {
   LocalizeOptions options = args.options;
   options.solver = parse_pose_solver(args.solver, "--solver");
   options.refinement.method = parse_pose_refinement(args.refine, "--refine");
+  options.e5p1_scale = parse_query_scale(args.e5p1_scale, "--e5p1-scale");
   if (args.rerank == "off") {
     options.rerank.score.reset();
   } else {

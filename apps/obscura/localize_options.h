@@ -11,6 +11,7 @@ namespace obscura::cli {
 struct LocalizeArgs {
   std::string solver = "e5p1+lt";
   std::string refine = "none";
+  std::string e5p1_scale = "consensus";
   std::string rerank = "parallax";
   LocalizeOptions options;
 };

@@ -64,6 +64,16 @@ concept RansacProblem = requires(P& problem, const P& const_problem, RansacSampl
   { problem.refine(model, iterations) } -> std::same_as<typename P::Model>;
 };
 
+// Optionally, a problem whose sampler is not uniform over its data (several groups of
+// data, each sample drawn within some of them) gives the probability that one sample is
+// all inliers of a model:
+//   all_inlier_probability(m)
+// The stopping rule then uses it instead of (inliers / data)^sample_size.
+template <typename P>
+concept KnowsAllInlierProbability = requires(const P& problem, const typename P::Model& model) {
+  { problem.all_inlier_probability(model) } -> std::convertible_to<double>;
+};
+
 template <typename Model>
 struct RansacResult {
   bool success = false;
@@ -72,12 +82,17 @@ struct RansacResult {
   RansacStatistics statistics;
 };
 
-// Samples needed to draw one all-inlier sample with probability `confidence`.
-inline double ransac_iterations_needed(double inlier_ratio, int sample_size, double confidence) {
-  const double all_inliers = std::pow(inlier_ratio, sample_size);
+// Samples needed to draw one all-inlier sample with probability `confidence`, when one
+// sample is all inliers with probability `all_inliers`.
+inline double ransac_iterations_needed(double all_inliers, double confidence) {
   if (all_inliers >= 1) return 0;
   if (all_inliers <= 0) return std::numeric_limits<double>::infinity();
   return std::log(1 - confidence) / std::log1p(-all_inliers);
+}
+
+// The same for samples of `sample_size` data drawn uniformly, `inlier_ratio` of them inliers.
+inline double ransac_iterations_needed(double inlier_ratio, int sample_size, double confidence) {
+  return ransac_iterations_needed(std::pow(inlier_ratio, sample_size), confidence);
 }
 
 // LO-RANSAC (Chum, Matas & Kittler, DAGM 2003; Lebeda, Matas & Chum, BMVC 2012): each
@@ -135,8 +150,13 @@ RansacResult<typename P::Model> run_lo_ransac(P& problem, const RansacOptions& o
       if (improve(model, problem.score(model, best_score.cost))) {
         have_model = true;
         local_optimize();
-        const double needed = ransac_iterations_needed(static_cast<double>(best_score.num_inliers) / num_data, sample_size,
-                                                       options.confidence);
+        double needed;
+        if constexpr (KnowsAllInlierProbability<P>) {
+          needed = ransac_iterations_needed(problem.all_inlier_probability(best), options.confidence);
+        } else {
+          needed = ransac_iterations_needed(static_cast<double>(best_score.num_inliers) / num_data, sample_size,
+                                            options.confidence);
+        }
         required = static_cast<long>(std::clamp(std::ceil(needed), static_cast<double>(options.min_iterations),
                                                 static_cast<double>(options.max_iterations)));
       }

@@ -1,6 +1,9 @@
 #include "obscura/estimators/semi_generalized_pose.h"
 
+#include <array>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -8,13 +11,21 @@
 #include "obscura/estimators/match_order.h"
 #include "obscura/estimators/pose_refinement.h"
 #include "obscura/estimators/sampson_error.h"
+#include "obscura/estimators/scale_consensus.h"
 #include "obscura/geometry/pose_matrix.h"
 #include "obscura/geometry/skew.h"
 #include "obscura/solvers/e5p1.h"
+#include "obscura/solvers/essential_5pt.h"
+#include "obscura/solvers/essential_decomposition.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
 namespace {
+
+// The matches of each other view that vote on a sample's scale: its best-scored ones
+// (the first, in PROSAC order). One parameter needs few votes, and the search sorts them
+// once per relative pose; all matches still score the scaled pose.
+constexpr int kScaleMatchesPerView = 32;
 
 // Matches of all views, flattened; each view's matches are contiguous (best first when
 // scored) and its data carries the Sampson weights 1/f² of both images.
@@ -34,13 +45,14 @@ class SemiGeneralizedProblem {
   };
 
   SemiGeneralizedProblem(std::vector<ViewData> views, std::vector<Eigen::Vector3d> query, std::vector<Eigen::Vector3d> reference,
-                         double max_error, bool ordered)
+                         double max_error, bool ordered, QueryScale scale)
       : views_(std::move(views)),
         query_(std::move(query)),
         reference_(std::move(reference)),
         threshold2_(max_error * max_error),
         loss_(max_error),
-        ordered_(ordered) {
+        ordered_(ordered),
+        scale_(scale) {
     for (int v = 0; v < static_cast<int>(views_.size()); ++v) {
       if (views_[v].size >= 5) {
         eligible_a_.push_back(v);
@@ -48,9 +60,11 @@ class SemiGeneralizedProblem {
       }
       if (views_[v].size >= 1) with_matches_.push_back(v);
     }
+    if (scale_ == QueryScale::kConsensus) scale_events_.reserve(4 * kScaleMatchesPerView * views_.size());
   }
 
-  int sample_size() const { return 6; }
+  // With the scale found by consensus, a minimal sample is the five matches with A.
+  int sample_size() const { return scale_ == QueryScale::kConsensus ? 5 : 6; }
   int num_data() const { return static_cast<int>(query_.size()); }
   bool ordered_by_score() const { return ordered_; }
 
@@ -73,13 +87,18 @@ class SemiGeneralizedProblem {
     sample->view_b = b;
     sampler.draw(views_[a].size, 5, sample->matches_a);
     for (int& m : sample->matches_a) m += views_[a].begin;
+    if (scale_ == QueryScale::kConsensus) return true;
     int one;
     sampler.draw(views_[b].size, 1, &one);
     sample->match_b = views_[b].begin + one;
     return true;
   }
 
-  void generate(const Sample& sample, std::vector<Model>* models) const {
+  void generate(const Sample& sample, std::vector<Model>* models) {
+    if (scale_ == QueryScale::kConsensus) {
+      generate_with_scale_consensus(sample, models);
+      return;
+    }
     E5p1Sample minimal;
     for (int i = 0; i < 5; ++i) {
       minimal.query_a[i] = query_[sample.matches_a[i]];
@@ -92,6 +111,72 @@ class SemiGeneralizedProblem {
     std::array<PoseMatrix, 10> poses;
     const int n = e5p1(minimal, &poses);
     for (int i = 0; i < n; ++i) models->push_back(poses[i]);
+  }
+
+  // The five-point relative poses of the query and A, each scaled by the consensus of
+  // every other view's matches (scale_consensus.h).
+  void generate_with_scale_consensus(const Sample& sample, std::vector<Model>* models) {
+    std::array<Eigen::Vector3d, 5> query_a, reference_a;
+    for (int i = 0; i < 5; ++i) {
+      query_a[i] = query_[sample.matches_a[i]];
+      reference_a[i] = reference_[sample.matches_a[i]];
+    }
+    std::array<Eigen::Matrix3d, 10> essentials;
+    const int num_essentials = essential_5pt(reference_a, query_a, &essentials);
+    const ViewData& a = views_[sample.view_a];
+    for (int e = 0; e < num_essentials; ++e) {
+      std::array<PoseMatrix, 4> relative;  // query_from_a with |t| = 1
+      const int num_relative =
+          relative_poses_from_essential(essentials[e], reference_a.data(), query_a.data(), 5, &relative);
+      for (int r = 0; r < num_relative; ++r) {
+        const Eigen::Matrix3d& R = relative[r].R;
+        const Eigen::Vector3d& t = relative[r].t;
+        const Eigen::Matrix3d t_cross = skew(t);
+        scale_events_.clear();
+        for (int v = 0; v < static_cast<int>(views_.size()); ++v) {
+          const ViewData& b = views_[v];
+          if (v == sample.view_a || b.size == 0) continue;
+          const PoseMatrix a_from_b = a.ref_from_world * b.ref_from_world.inverse();
+          const Eigen::Matrix3d R_query_b = R * a_from_b.R;
+          const Eigen::Matrix3d E0 = skew(R * a_from_b.t) * R_query_b;
+          const Eigen::Matrix3d E1 = t_cross * R_query_b;
+          for (int i = b.begin; i < b.begin + std::min(b.size, kScaleMatchesPerView); ++i) {
+            append_inlier_scales(E0, E1, b.weights, reference_[i], query_[i], threshold2_, &scale_events_);
+          }
+        }
+        const std::optional<ScaleConsensus> consensus = scale_of_most_intervals(&scale_events_);
+        if (!consensus) continue;
+        models->push_back({R * a.ref_from_world.R, R * a.ref_from_world.t + consensus->scale * t});
+      }
+    }
+  }
+
+  // The chance that draw_sample gives only inliers of `pose`: view A is drawn in
+  // proportion to its matches and its five matches uniformly; with a sampled scale, the
+  // sixth match is drawn uniformly from a view B drawn uniformly from the others.
+  double all_inlier_probability(const PoseMatrix& pose) const {
+    const std::vector<char> mask = inlier_mask(pose);
+    std::vector<double> ratio(views_.size(), 0);
+    double ratio_sum = 0;
+    for (const int v : with_matches_) {
+      const ViewData& view = views_[v];
+      int inliers = 0;
+      for (int i = view.begin; i < view.begin + view.size; ++i) inliers += mask[i];
+      ratio[v] = static_cast<double>(inliers) / view.size;
+      ratio_sum += ratio[v];
+    }
+    double probability = 0;
+    for (const int a : eligible_a_) {
+      const ViewData& view = views_[a];
+      const double inliers = ratio[a] * view.size;
+      // Five distinct matches, drawn without replacement.
+      double five = 1;
+      for (int k = 0; k < 5; ++k) five *= std::max(0.0, inliers - k) / (view.size - k);
+      double scale = 1;
+      if (scale_ == QueryScale::kSampled) scale = (ratio_sum - ratio[a]) / (with_matches_.size() - 1);
+      probability += static_cast<double>(view.size) / num_eligible_matches_ * five * scale;
+    }
+    return probability;
   }
 
   // E of query_from_ref for one view: x_qᵀ E x_r = 0.
@@ -176,6 +261,8 @@ class SemiGeneralizedProblem {
   double threshold2_;
   CauchyLoss loss_;
   bool ordered_;
+  QueryScale scale_;
+  std::vector<ScaleEvent> scale_events_;  // scratch of generate_with_scale_consensus
   std::vector<int> eligible_a_, with_matches_;
   int num_eligible_matches_ = 0;
 };
@@ -219,6 +306,14 @@ PoseEstimate failure(std::string reason) {
 }
 
 }  // namespace
+
+QueryScale parse_query_scale(const std::string& name, const std::string& field) {
+  if (name == "sampled") return QueryScale::kSampled;
+  if (name == "consensus") return QueryScale::kConsensus;
+  fail("{}: expected sampled or consensus, got '{}'", field, name);
+}
+
+std::string query_scale_name(QueryScale scale) { return scale == QueryScale::kSampled ? "sampled" : "consensus"; }
 
 void SemiGeneralizedPoseOptions::check() const {
   ransac.check();
@@ -288,7 +383,8 @@ PoseEstimate estimate_semi_generalized_pose(const Camera& query_camera, const st
     return failure("degenerate: the reference views share one camera centre, so the scale of the query translation is not observable");
   }
 
-  SemiGeneralizedProblem problem(std::move(data), std::move(query), std::move(reference), options.ransac.max_error, any_scores);
+  SemiGeneralizedProblem problem(std::move(data), std::move(query), std::move(reference), options.ransac.max_error, any_scores,
+                                 options.scale);
   const RansacResult<PoseMatrix> ransac = run_lo_ransac(problem, options.ransac);
   PoseEstimate estimate;
   estimate.statistics = ransac.statistics;
@@ -326,7 +422,8 @@ PoseEstimate refine_semi_generalized_pose(const Camera& query_camera, const std:
   std::vector<Eigen::Vector3d> query, reference;
   std::vector<std::pair<int, int>> original;
   flatten_views(query_camera, views, &data, &query, &reference, &original);
-  const SemiGeneralizedProblem problem(std::move(data), std::move(query), std::move(reference), max_error_px, false);
+  const SemiGeneralizedProblem problem(std::move(data), std::move(query), std::move(reference), max_error_px, false,
+                                       QueryScale::kSampled);
   const PoseMatrix refined = problem.refine(PoseMatrix(initial), max_iterations);
   PoseEstimate estimate;
   estimate.success = true;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,11 +21,27 @@ struct ReferenceView {
   std::vector<float> scores;                      // optional match confidences (PROSAC order)
 };
 
+// How a sample fixes the scale of the query's translation, which the five matches with
+// reference A leave open.
+enum class QueryScale {
+  // From one match with another reference, drawn with the five (E5+1, the paper's sample).
+  kSampled,
+  // From every other reference's matches at once: the scale the most of them agree with
+  // (scale_consensus.h). A sample then succeeds when its five matches are inliers,
+  // whatever the inlier ratio of the other references.
+  kConsensus,
+};
+
+// "sampled" | "consensus"; throws naming `field` otherwise.
+QueryScale parse_query_scale(const std::string& name, const std::string& field = "scale");
+std::string query_scale_name(QueryScale scale);
+
 struct SemiGeneralizedPoseOptions {
   // ransac.max_error is the Sampson error in pixels (see estimate_semi_generalized_pose).
   RansacOptions ransac = default_ransac();
   // Fewer inliers (over all views) than this is a failure ("too few inliers").
   int min_inliers = 12;
+  QueryScale scale = QueryScale::kConsensus;
 
   static RansacOptions default_ransac() {
     RansacOptions options;

@@ -20,14 +20,57 @@ void expect_pose_near(const PoseEstimate& estimate, const PoseMatrix& truth, dou
 }
 
 TEST(SemiGeneralizedPose, ExactMatchesWithTenReferencesGiveThePoseWithin1mmAnd001Degrees) {
-  Random random(1);
-  for (int trial = 0; trial < 5; ++trial) {
-    const testing::SyntheticScene scene = make_scene(random, 10, 1500);
-    const std::vector<ReferenceView> views = make_views(random, scene, 100, 0, 0);
-    const PoseEstimate estimate = estimate_semi_generalized_pose(scene.camera, views, {});
-    expect_pose_near(estimate, scene.query_from_world, 1e-3, 0.01);
-    ASSERT_EQ(estimate.inliers.size(), views.size());
+  for (const QueryScale scale : {QueryScale::kConsensus, QueryScale::kSampled}) {
+    SCOPED_TRACE(query_scale_name(scale));
+    Random random(1);
+    SemiGeneralizedPoseOptions options;
+    options.scale = scale;
+    for (int trial = 0; trial < 5; ++trial) {
+      const testing::SyntheticScene scene = make_scene(random, 10, 1500);
+      const std::vector<ReferenceView> views = make_views(random, scene, 100, 0, 0);
+      const PoseEstimate estimate = estimate_semi_generalized_pose(scene.camera, views, options);
+      expect_pose_near(estimate, scene.query_from_world, 1e-3, 0.01);
+      ASSERT_EQ(estimate.inliers.size(), views.size());
+    }
   }
+}
+
+// One reference shares the scene with the query (20 % outliers), the five others mostly
+// do not (90 %), as where the nearest reference is the only good one. A sample's five
+// matches with the good reference are all inliers about once in 18 draws; a sampled
+// sixth match with another reference is an inlier only once in 10 more, so with 100
+// samples E5+1 finds the pose in about 40 % of runs, while the scale the other
+// references' matches agree on is found whenever the five are inliers. Found: within the
+// bounds of the noisy test above (the random matches that fall within the threshold of
+// the true epipolar lines pull the structureless pose a few centimetres off).
+TEST(SemiGeneralizedPose, TheScaleByConsensusSucceedsWhereOtherReferencesAreMostlyOutliers) {
+  Random random(11);
+  int found[2] = {0, 0};
+  for (int trial = 0; trial < 10; ++trial) {
+    const testing::SyntheticScene scene = make_scene(random, 6, 1500);
+    std::vector<ReferenceView> views = make_views(random, scene, 100, 0, 0);
+    for (size_t v = 0; v < views.size(); ++v) {
+      const double outliers = v == 0 ? 0.2 : 0.9;
+      for (size_t m = 0; m < views[v].query_points.size(); ++m) {
+        if (random.uniform() >= outliers) continue;
+        views[v].query_points[m] = testing::random_pixel(random, scene.camera);
+        views[v].reference_points[m] = testing::random_pixel(random, scene.camera);
+      }
+    }
+    for (const QueryScale scale : {QueryScale::kConsensus, QueryScale::kSampled}) {
+      SemiGeneralizedPoseOptions options;
+      options.scale = scale;
+      options.ransac.seed = trial;
+      options.ransac.min_iterations = 100;
+      options.ransac.max_iterations = 100;
+      const PoseEstimate estimate = estimate_semi_generalized_pose(scene.camera, views, options);
+      const Rigid3d truth = scene.query_from_world.to_rigid();
+      found[scale == QueryScale::kSampled] += estimate.success && center_distance(estimate.cam_from_world, truth) < 0.5 &&
+                                              rotation_distance_deg(estimate.cam_from_world, truth) < 2;
+    }
+  }
+  EXPECT_GE(found[0], 9);
+  EXPECT_LE(found[1], 7);
 }
 
 // Structureless pose is weaker than absolute pose: with 1 px noise on both sides of

@@ -32,12 +32,14 @@ E5p1Estimate estimate_e5p1(const LoadedMap& map, const Camera& query_camera, con
   SemiGeneralizedPoseOptions pose_options;
   pose_options.ransac = stage_ransac(options.ransac, options.max_epipolar_error_px);
   pose_options.min_inliers = options.min_inliers;
+  pose_options.scale = options.e5p1_scale;
   const PoseEstimate estimate = estimate_semi_generalized_pose(query_camera, views, pose_options);
 
   E5p1Estimate result;
   PoseHypothesis& pose = result.pose;
   pose.inlier_matches.resize(candidates.size());
   pose.num_inliers = estimate.num_inliers;
+  pose.ransac = estimate.statistics;
   pose.localized = estimate.success;
   pose.reason = estimate.success ? "" : estimate.failure_reason;
   pose.cam_from_world = estimate.cam_from_world;

@@ -57,6 +57,7 @@ nlohmann::json localize_options_to_json(const LocalizeOptions& options) {
           {"seed", options.ransac.seed},
           {"ransac_min_iterations", options.ransac.min_iterations},
           {"ransac_max_iterations", options.ransac.max_iterations},
+          {"e5p1_scale", query_scale_name(options.e5p1_scale)},
           {"refine", pose_refinement_name(options.refinement.method)},
           {"refine_max_error_px", options.refinement.max_error_px},
           {"segment_matching",
@@ -87,6 +88,9 @@ nlohmann::json localization_result_to_json(const LocalizationResult& result) {
     json["confidence"] = result.confidence;
   } else {
     json["reason"] = result.reason;
+  }
+  if (result.ransac.iterations > 0) {
+    json["ransac"] = {{"iterations", result.ransac.iterations}, {"inlier_ratio", result.ransac.inlier_ratio}};
   }
   if (result.num_points3D > 0) json["points3D"] = result.num_points3D;
   if (result.refinement) json["refinement"] = refinement_to_json(*result.refinement);

@@ -50,6 +50,7 @@ struct LocalizationResult {
   std::string reason;            // why not, when !localized
   Rigid3d cam_from_world;
   int num_inliers = 0;
+  RansacStatistics ransac;       // of the pose estimator that gave the pose, or failed last
   PoseSolver solver = PoseSolver::kE5p1;  // which solver gave the pose (e5p1 or lt)
   double confidence = 0;         // pose_confidence.h: in [0, 1], 0 when not localized
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks

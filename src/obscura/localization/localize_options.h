@@ -4,6 +4,7 @@
 #include <string>
 
 #include "obscura/estimators/ransac_options.h"
+#include "obscura/estimators/semi_generalized_pose.h"
 #include "obscura/localization/guided_matching.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/segment_matching.h"
@@ -113,6 +114,8 @@ struct LocalizeOptions {
   double max_reprojection_error_px = 4.0;  // LT and the track check: reprojection error
   TrackTriangulationOptions triangulation;
   int min_inliers = 12;  // fewer: "not localized"
+  // How E5+1's samples fix the scale of the query's translation (semi_generalized_pose.h).
+  QueryScale e5p1_scale = QueryScale::kConsensus;
   // Seed and iterations of every pose RANSAC; each stage sets max_error to its threshold
   // (see stage_ransac), so ransac.max_error is not used.
   RansacOptions ransac;

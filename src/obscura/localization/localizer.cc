@@ -114,6 +114,7 @@ void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, Loc
   result->reason = pose.reason;
   result->cam_from_world = pose.cam_from_world;
   result->num_inliers = pose.num_inliers;
+  result->ransac = pose.ransac;
   result->solver = pose.solver;
   result->confidence = pose_confidence(pose, options.track_check);
   result->num_points3D = pose.num_points3D;

@@ -182,6 +182,10 @@ TEST_F(LocalizerTest, E5p1TrackRefinementAndGuidedMatchingKeepThePoseAccurate) {
   // Matching along the lines of a good pose finds more matches that agree with it.
   EXPECT_GT(result.num_inliers, first.num_inliers);
   EXPECT_EQ(localization_result_to_json(result)["tracks_agreeing"], result.num_tracks_agreeing);
+  // The RANSAC that gave the pose drew at least its minimum of samples, and says so.
+  EXPECT_GE(result.ransac.iterations, options.ransac.min_iterations);
+  EXPECT_EQ(localization_result_to_json(result)["ransac"]["iterations"], result.ransac.iterations);
+  EXPECT_GT(result.ransac.inlier_ratio, 0);
 }
 
 TEST_F(LocalizerTest, E5p1PosesWithoutEnoughTriangulatedPointsAreRejected) {

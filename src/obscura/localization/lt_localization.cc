@@ -64,6 +64,7 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
   }
   const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
   pose.num_inliers = estimate.num_inliers;
+  pose.ransac = estimate.statistics;
   if (estimate.success && !estimate.inliers.empty()) {
     for (size_t p = 0; p < points.size(); ++p) {
       if (!estimate.inliers[0][p]) continue;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "obscura/estimators/ransac_options.h"
 #include "obscura/geometry/rigid3d.h"
 #include "obscura/localization/localize_options.h"
 
@@ -20,6 +21,7 @@ struct PoseHypothesis {
   std::string reason;  // why not, when !localized
   Rigid3d cam_from_world;
   int num_inliers = 0;
+  RansacStatistics ransac;  // of the estimator that gave the pose (or failed last)
   PoseSolver solver = PoseSolver::kE5p1;  // which solver gave the pose (kE5p1 or kLocalTriangulation)
   int num_points3D = 0;         // LT, and E5+1 with the track check: triangulated tracks
   // The track check (track_check.h): the points it tested and those the pose reprojects.
