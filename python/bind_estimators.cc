@@ -1,6 +1,8 @@
 // LO-RANSAC estimators with their options and statistics (absolute, relative and
 // semi-generalized relative pose). The estimation runs without the GIL.
 
+#include <string>
+
 #include <pybind11/stl.h>
 
 #include <fmt/format.h>
@@ -195,18 +197,22 @@ void bind_estimators(py::module_& m) {
   m.def(
       "estimate_semi_generalized_pose",
       [](const Camera& query_camera, const std::vector<ReferenceView>& views,
-         const std::optional<RansacOptions>& ransac, int min_inliers) {
+         const std::optional<RansacOptions>& ransac, int min_inliers, const std::string& scale) {
         SemiGeneralizedPoseOptions options;
         options.ransac = ransac_or(ransac, options.ransac);
         options.min_inliers = min_inliers;
+        options.scale = parse_query_scale(scale, "scale");
         py::gil_scoped_release release;
         return estimate_semi_generalized_pose(query_camera, views, options);
       },
       py::arg("query_camera"), py::arg("views"), py::kw_only(), py::arg("ransac") = py::none(),
       py::arg("min_inliers") = SemiGeneralizedPoseOptions().min_inliers,
-      "Query pose from matches with several posed reference images and no 3D points: E5+1 samples in\n"
-      "LO-RANSAC, Sampson error in pixels over all pairs. views: list of ReferenceView; ransac None:\n"
-      "max_error 4 px. Returns a PoseEstimate with one inlier mask per view.");
+      py::arg("scale") = query_scale_name(SemiGeneralizedPoseOptions().scale),
+      "Query pose from matches with several posed reference images and no 3D points: five matches with\n"
+      "one reference in LO-RANSAC, the scale by the consensus of the other references' matches\n"
+      "(scale=\"consensus\") or by a sixth sampled match (\"sampled\", E5+1 as in the paper); Sampson\n"
+      "error in pixels over all pairs. views: list of ReferenceView; ransac None: max_error 4 px.\n"
+      "Returns a PoseEstimate with one inlier mask per view.");
 }
 
 }  // namespace obscura::python

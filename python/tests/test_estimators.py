@@ -89,13 +89,17 @@ def test_semi_generalized_pose_recovers_the_metric_query_pose():
         r[outliers] = rng.uniform([0, 0], [1000, 800], (outliers.sum(), 2))
         views.append(obscura.ReferenceView(reference, CAMERA, q, r))
         all_outliers.append(outliers)
-    estimate = obscura.estimate_semi_generalized_pose(CAMERA, views, ransac=obscura.RansacOptions(max_error=1, seed=0))
-    assert estimate.success, estimate.failure_reason
-    assert obscura.rotation_distance_deg(estimate.cam_from_world, query) < 0.1
-    assert obscura.center_distance(estimate.cam_from_world, query) < 0.05
-    assert len(estimate.inliers) == len(views)
-    for mask, outliers in zip(estimate.inliers, all_outliers):
-        assert mask[~outliers].mean() > 0.9
+    for scale in ("consensus", "sampled"):
+        estimate = obscura.estimate_semi_generalized_pose(
+            CAMERA, views, ransac=obscura.RansacOptions(max_error=1, seed=0), scale=scale)
+        assert estimate.success, estimate.failure_reason
+        assert obscura.rotation_distance_deg(estimate.cam_from_world, query) < 0.1
+        assert obscura.center_distance(estimate.cam_from_world, query) < 0.05
+        assert len(estimate.inliers) == len(views)
+        for mask, outliers in zip(estimate.inliers, all_outliers):
+            assert mask[~outliers].mean() > 0.9
+    with pytest.raises(obscura.Error, match="scale"):
+        obscura.estimate_semi_generalized_pose(CAMERA, views, scale="random")
 
 
 def test_estimators_fail_with_a_reason_on_degenerate_data():
