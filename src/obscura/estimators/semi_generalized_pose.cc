@@ -39,7 +39,7 @@ class SemiGeneralizedProblem {
  public:
   using Model = PoseMatrix;  // query_from_world
   struct Sample {
-    int view_a, view_b;
+    int view_a, view_b;  // view_b: -1 when the scale is found by consensus
     int matches_a[5];
     int match_b;
   };
@@ -69,7 +69,7 @@ class SemiGeneralizedProblem {
   bool ordered_by_score() const { return ordered_; }
 
   // A: a view with >= 5 matches, chosen with probability proportional to its matches;
-  // B: any other view with matches, uniformly.
+  // B (sampled scale only): any other view with matches, uniformly.
   bool draw_sample(RansacSampler& sampler, Sample* sample) {
     if (eligible_a_.empty() || with_matches_.size() < 2) return false;
     int pick = sampler.uniform(num_eligible_matches_);
@@ -81,16 +81,20 @@ class SemiGeneralizedProblem {
       }
       pick -= views_[v].size;
     }
-    int b = with_matches_[sampler.uniform(static_cast<int>(with_matches_.size()) - 1)];
-    if (b == a) b = with_matches_.back();
     sample->view_a = a;
-    sample->view_b = b;
+    sample->view_b = -1;
+    if (scale_ == QueryScale::kSampled) {
+      int b = with_matches_[sampler.uniform(static_cast<int>(with_matches_.size()) - 1)];
+      if (b == a) b = with_matches_.back();
+      sample->view_b = b;
+    }
     sampler.draw(views_[a].size, 5, sample->matches_a);
     for (int& m : sample->matches_a) m += views_[a].begin;
     if (scale_ == QueryScale::kConsensus) return true;
+    const ViewData& b = views_[sample->view_b];
     int one;
-    sampler.draw(views_[b].size, 1, &one);
-    sample->match_b = views_[b].begin + one;
+    sampler.draw(b.size, 1, &one);
+    sample->match_b = b.begin + one;
     return true;
   }
 
