@@ -241,7 +241,11 @@ TEST_F(LocalizerTest, E5p1ThenLtLocalizesWhatE5p1RejectsWhenLtPassesTheTrackChec
   EXPECT_GT(normal.confidence, 0.0);
   EXPECT_LE(normal.confidence, 1.0);
 
+  // At 1e-4 px E5+1 keeps little more than the exact matches of its sample: the paper's
+  // six, too few. (With the scale by consensus the votes that fix each scale are exact
+  // too, and they can add up to min_inliers.)
   options.max_epipolar_error_px = 1e-4;
+  options.e5p1_scale = QueryScale::kSampled;
   options.solver = PoseSolver::kE5p1;
   const LocalizationResult rejected = segment.localize(query("0004.jpg"), options);
   ASSERT_FALSE(rejected.localized);
