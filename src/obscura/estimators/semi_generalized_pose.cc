@@ -60,7 +60,12 @@ class SemiGeneralizedProblem {
       }
       if (views_[v].size >= 1) with_matches_.push_back(v);
     }
-    if (scale_ == QueryScale::kConsensus) scale_events_.reserve(4 * kScaleMatchesPerView * views_.size());
+    if (scale_ == QueryScale::kConsensus) {
+      scale_events_.reserve(4 * kScaleMatchesPerView * views_.size());
+      for (const ViewData& a : views_) {
+        for (const ViewData& b : views_) a_from_b_.push_back(a.ref_from_world * b.ref_from_world.inverse());
+      }
+    }
   }
 
   // With the scale found by consensus, a minimal sample is the five matches with A.
@@ -140,7 +145,7 @@ class SemiGeneralizedProblem {
         for (int v = 0; v < static_cast<int>(views_.size()); ++v) {
           const ViewData& b = views_[v];
           if (v == sample.view_a || b.size == 0) continue;
-          const PoseMatrix a_from_b = a.ref_from_world * b.ref_from_world.inverse();
+          const PoseMatrix& a_from_b = a_from_b_[sample.view_a * views_.size() + v];
           const Eigen::Matrix3d R_query_b = R * a_from_b.R;
           const Eigen::Matrix3d E0 = skew(R * a_from_b.t) * R_query_b;
           const Eigen::Matrix3d E1 = t_cross * R_query_b;
@@ -160,24 +165,23 @@ class SemiGeneralizedProblem {
   // sixth match is drawn uniformly from a view B drawn uniformly from the others.
   double all_inlier_probability(const PoseMatrix& pose) const {
     const std::vector<char> mask = inlier_mask(pose);
-    std::vector<double> ratio(views_.size(), 0);
+    std::vector<int> inliers(views_.size(), 0);
     double ratio_sum = 0;
     for (const int v : with_matches_) {
       const ViewData& view = views_[v];
-      int inliers = 0;
-      for (int i = view.begin; i < view.begin + view.size; ++i) inliers += mask[i];
-      ratio[v] = static_cast<double>(inliers) / view.size;
-      ratio_sum += ratio[v];
+      for (int i = view.begin; i < view.begin + view.size; ++i) inliers[v] += mask[i];
+      ratio_sum += static_cast<double>(inliers[v]) / view.size;
     }
     double probability = 0;
     for (const int a : eligible_a_) {
       const ViewData& view = views_[a];
-      const double inliers = ratio[a] * view.size;
       // Five distinct matches, drawn without replacement.
       double five = 1;
-      for (int k = 0; k < 5; ++k) five *= std::max(0.0, inliers - k) / (view.size - k);
+      for (int k = 0; k < 5; ++k) five *= std::max(0, inliers[a] - k) / static_cast<double>(view.size - k);
       double scale = 1;
-      if (scale_ == QueryScale::kSampled) scale = (ratio_sum - ratio[a]) / (with_matches_.size() - 1);
+      if (scale_ == QueryScale::kSampled) {
+        scale = (ratio_sum - static_cast<double>(inliers[a]) / view.size) / (with_matches_.size() - 1);
+      }
       probability += static_cast<double>(view.size) / num_eligible_matches_ * five * scale;
     }
     return probability;
@@ -267,6 +271,7 @@ class SemiGeneralizedProblem {
   bool ordered_;
   QueryScale scale_;
   std::vector<ScaleEvent> scale_events_;  // scratch of generate_with_scale_consensus
+  std::vector<PoseMatrix> a_from_b_;      // consensus: [a * views + b], the views' relative poses
   std::vector<int> eligible_a_, with_matches_;
   int num_eligible_matches_ = 0;
 };
