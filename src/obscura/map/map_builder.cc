@@ -63,8 +63,14 @@ ImageFormat storage_format(const std::string& requested, const ObfuscationScheme
 }
 
 // Trains retrieval on the staged local features and stores the vocabulary and the
-// references' global descriptors; then drops the staged data.
+// references' global descriptors, dropping the staged data in the same transaction. A
+// map already complete (killed before its rename) is only vacuumed again.
 void finalize(MapDatabase& map, const RetrievalConfig& retrieval, uint64_t seed) {
+  if (map.read_metadata().state == MapState::kComplete) {
+    map.drop_staged();
+    return;
+  }
+  std::vector<std::pair<std::string, std::string>> blobs;
   if (retrieval.method == RetrievalMethod::kVlad) {
     const auto staged = map.read_staged();
     if (staged.size() != static_cast<size_t>(map.count_references())) {
@@ -87,11 +93,10 @@ void finalize(MapDatabase& map, const RetrievalConfig& retrieval, uint64_t seed)
       set.names.push_back(staged[i].first);
       set.descriptors.row(static_cast<Eigen::Index>(i)) = vlad_encode(vocabulary, features[i]).transpose();
     }
-    map.put_blob("vlad_vocabulary", serialize_vlad_vocabulary(vocabulary));
-    map.put_blob("global_descriptors", serialize_global_descriptors(set));
+    blobs.emplace_back("vlad_vocabulary", serialize_vlad_vocabulary(vocabulary));
+    blobs.emplace_back("global_descriptors", serialize_global_descriptors(set));
   }
-  map.drop_staged();
-  map.set_state(MapState::kComplete);
+  map.complete_build(blobs);
 }
 
 }  // namespace

@@ -229,6 +229,19 @@ void MapDatabase::drop_staged() {
   db_->execute("VACUUM");
 }
 
+void MapDatabase::complete_build(const std::vector<std::pair<std::string, std::string>>& blobs) {
+  {
+    SqliteTransaction transaction(*db_);
+    for (const auto& [key, bytes] : blobs) {
+      db_->prepare("INSERT OR REPLACE INTO blobs (key, value) VALUES (?, ?)").bind(1, key).bind_blob(2, bytes).run();
+    }
+    db_->execute("DELETE FROM staged");
+    put_meta(*db_, "state", map_state_name(MapState::kComplete));
+    transaction.commit();
+  }
+  db_->execute("VACUUM");
+}
+
 MapDatabase::Sizes MapDatabase::sizes() {
   SqliteStatement statement = db_->prepare(
       "SELECT COALESCE(SUM(LENGTH(image)),0), COALESCE(SUM(LENGTH(features)),0), "

@@ -84,6 +84,10 @@ class MapDatabase {
   // also vacuums them out of the file.
   std::vector<std::pair<std::string, std::string>> read_staged();
   void drop_staged();
+  // The end of a build in one transaction: stores `blobs`, drops the staged data and marks
+  // the map complete, then vacuums. A build killed in between is either still building
+  // with its staged data, or complete.
+  void complete_build(const std::vector<std::pair<std::string, std::string>>& blobs);
 
   // Bytes of the encoded images, features, label maps and blobs, for size reports.
   struct Sizes {
