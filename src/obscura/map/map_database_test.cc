@@ -70,6 +70,23 @@ TEST(MapDatabase, StagedDataIsDroppedFromTheFile) {
   EXPECT_LT(std::filesystem::file_size(path), 100000u);
 }
 
+// The end of a build is one step: the blobs, the dropped staged data and the complete
+// state appear together, so no file is left with neither staged data nor a complete map.
+TEST(MapDatabase, CompletingABuildStoresBlobsDropsStagedDataAndMarksItComplete) {
+  const auto path = testing::temp_dir("map_db_complete") / "map.obscura";
+  MapDatabase map = MapDatabase::create(path);
+  MapMetadata metadata;
+  metadata.state = MapState::kBuilding;
+  map.write_metadata(metadata);
+  map.put_reference(example_reference("a.jpg"), std::string(200000, 's'));
+  map.complete_build({{"vlad_vocabulary", "vocab"}, {"global_descriptors", "descriptors"}});
+  EXPECT_TRUE(map.read_staged().empty());
+  EXPECT_EQ(map.read_metadata().state, MapState::kComplete);
+  EXPECT_EQ(*map.get_blob("vlad_vocabulary"), "vocab");
+  EXPECT_EQ(*map.get_blob("global_descriptors"), "descriptors");
+  EXPECT_LT(std::filesystem::file_size(path), 100000u);
+}
+
 TEST(MapDatabase, RefusesFilesThatAreNotMaps) {
   const auto dir = testing::temp_dir("map_db_bad");
   write_file_atomic(dir / "text.obscura", "hello, not a database at all, but long enough to look like one maybe");
