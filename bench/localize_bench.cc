@@ -91,9 +91,16 @@ BENCHMARK_CAPTURE(BM_LocalizeQuery, original/e5p1, std::string("original"), Pose
     ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_LocalizeQuery, original/lt, std::string("original"), PoseSolver::kLocalTriangulation)
     ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_LocalizeQuery, canny/e5p1, std::string("canny"), PoseSolver::kE5p1)
+    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_LocalizeQuery, canny/lt, std::string("canny"), PoseSolver::kLocalTriangulation)
+    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_LocalizeQuery, segment/e5p1, std::string("segment"), PoseSolver::kE5p1)
     ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_LocalizeQuery, segment/lt, std::string("segment"), PoseSolver::kLocalTriangulation)
+    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+// The service's default solver.
+BENCHMARK_CAPTURE(BM_LocalizeQuery, segment/e5p1+lt, std::string("segment"), PoseSolver::kE5p1ThenLt)
     ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

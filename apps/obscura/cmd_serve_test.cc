@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -205,6 +207,54 @@ TEST_F(ServeCliTest, SigtermFinishesTheRequestInFlightAndExitsZero) {
   stopping.join();
   // Stopped: nothing listens any more.
   EXPECT_FALSE(testing::RawConnection(port).connected());
+}
+
+// Minor page faults of a process so far (field 10 of /proc/PID/stat; the fields after the
+// name start at 3).
+long minor_faults(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  std::istringstream fields(text.substr(text.rfind(')') + 2));
+  std::string field;
+  for (int i = 0; i < 7 && fields >> field; ++i) {
+  }
+  long faults = -1;
+  fields >> faults;
+  return faults;
+}
+
+// All threads allocate from one malloc arena (apps/obscura/malloc_tuning.h), whose freed
+// memory stays in the process: a query then faults in few fresh pages. Against a server
+// started with glibc's own per-thread arenas (a user's MALLOC_ARENA_MAX, which is left as
+// it is), whose arenas hand their memory back after each query.
+TEST_F(ServeCliTest, QueriesReuseTheMemoryOfTheQueriesBefore) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "sanitizer builds keep their own allocator";
+#endif
+  const std::string name = "0005.jpg";
+  const EncodedQuery query = encoded(name);
+  auto faults_of_third_query = [&](const ServeProcess& serve) {
+    ClientOptions options;
+    ServiceClient remote("http://127.0.0.1:" + std::to_string(serve.port), options);
+    long before = 0;
+    for (int q = 0; q < 3; ++q) {
+      before = minor_faults(serve.pid);
+      EXPECT_EQ(remote.localize(query, name, scene().camera(name), {}).status, 200);
+    }
+    return minor_faults(serve.pid) - before;
+  };
+  const ServeProcess ours = start_serve(map_, {"--threads", "2"});
+  ASSERT_GT(ours.port, 0);
+  const long ours_faults = faults_of_third_query(ours);
+  EXPECT_EQ(stop_serve(ours), 0);
+  setenv("MALLOC_ARENA_MAX", "8", 1);
+  const ServeProcess glibcs = start_serve(map_, {"--threads", "2"});
+  unsetenv("MALLOC_ARENA_MAX");
+  ASSERT_GT(glibcs.port, 0);
+  const long glibcs_faults = faults_of_third_query(glibcs);
+  EXPECT_EQ(stop_serve(glibcs), 0);
+  std::printf("minor faults of the third query: one arena %ld, per-thread arenas %ld\n", ours_faults, glibcs_faults);
+  EXPECT_LT(4 * ours_faults, glibcs_faults);
 }
 
 // main() re-executes the program with glibc's malloc asking for huge pages where the kernel

@@ -56,6 +56,17 @@ void keep_freed_memory_for_reuse() {
   // 32 MB is the largest threshold glibc accepts (half its 64 MB arena heaps).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // Threads' own arenas ignore that threshold: a 64 MB arena heap whose blocks are all
+  // free goes back to the kernel, and OpenCV builds its pyramids on its worker threads, so
+  // every query faulted them in again (1.4 million faults in a minute of `serve`; 4,000
+  // with one arena, docs/performance.md). One arena for all threads keeps the memory; its
+  // lock is taken only for blocks the per-thread caches do not hold. The user's own
+  // setting (MALLOC_ARENA_MAX, or arena_max in GLIBC_TUNABLES) is left as it is.
+  const char* tunables = std::getenv(kTunables);
+  if (std::getenv("MALLOC_ARENA_MAX") == nullptr &&
+      (tunables == nullptr || std::string_view(tunables).find("arena_max") == std::string_view::npos)) {
+    mallopt(M_ARENA_MAX, 1);
+  }
 #endif
 }
 

@@ -17,7 +17,8 @@ namespace obscura::cli {
 void reexec_with_huge_page_malloc(int argc, char** argv);
 
 // Keeps freed memory in the process for the next query: no block up to 32 MB (a pyramid
-// level) gets its own mapping, and free memory is not handed back to the kernel.
+// level) gets its own mapping, free memory is not handed back to the kernel, and all
+// threads allocate from one arena (whose free memory is kept; other arenas' is not).
 void keep_freed_memory_for_reuse();
 
 }  // namespace obscura::cli

@@ -103,6 +103,8 @@ std::string_view image_format_name(ImageFormat format) {
   return "";
 }
 
+bool is_lossless(ImageFormat format) { return format != ImageFormat::jpg; }
+
 std::string_view image_format_extension(ImageFormat format) {
   switch (format) {
     case ImageFormat::jpg: return ".jpg";

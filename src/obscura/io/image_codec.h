@@ -21,6 +21,9 @@ enum class ImageFormat {
   pbm_zst,      // binary PBM (P4, black = 1) compressed with zstd
 };
 
+// Whether decoding gives back exactly the image that was encoded (every format but jpg).
+bool is_lossless(ImageFormat format);
+
 // "jpg" | "png" | "bilevel-png" | "pbm-zst"; throws naming the accepted names otherwise.
 ImageFormat parse_image_format(std::string_view name);
 std::string_view image_format_name(ImageFormat format);

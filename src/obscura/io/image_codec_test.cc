@@ -76,6 +76,7 @@ TEST(ImageCodec, BilevelFormatsRoundTripBitExactly) {
     for (ImageFormat format : {ImageFormat::bilevel_png, ImageFormat::pbm_zst}) {
       const cv::Mat decoded = decode_image(encode_image(image, format));
       EXPECT_TRUE(identical(image, decoded)) << image_format_name(format) << " " << width << "x" << height;
+      EXPECT_TRUE(is_lossless(format)) << image_format_name(format);
     }
   }
 }
@@ -108,6 +109,7 @@ TEST(ImageCodec, PngRoundTripsColourGreyAnd16Bit) {
       deep.at<uint16_t>(y, x) = random.uniform_index(65536);
     }
   }
+  EXPECT_TRUE(is_lossless(ImageFormat::png));
   EXPECT_TRUE(identical(colour, decode_image(encode_image(colour, ImageFormat::png))));
   EXPECT_TRUE(identical(grey, decode_image(encode_image(grey, ImageFormat::png))));
   DecodeOptions keep;
@@ -125,6 +127,7 @@ TEST(ImageCodec, JpegRoundTripIsClose) {
   const cv::Mat decoded = decode_image(encode_image(photo, ImageFormat::jpg));
   ASSERT_EQ(decoded.size(), photo.size());
   EXPECT_GT(cv::PSNR(photo, decoded), 35.0);
+  EXPECT_FALSE(is_lossless(ImageFormat::jpg));  // so the localizer sends a query through it
 }
 
 TEST(ImageCodec, BilevelEncodingRefusesOtherValues) {

@@ -28,13 +28,18 @@ std::vector<std::optional<Eigen::Vector3d>> bearings(const Features& features, c
 
 // The reference bearings in strips of neighbouring x, each strip by increasing y, as
 // columns (x, y; the third coordinate is 1) with the keypoint of each entry: the keypoints
-// near a line then lie in one y-range per strip, and only those ranges are tested.
-// Keypoints that cannot be undistorted are left out.
+// near a line then lie in one y-range per strip, and only those ranges are tested. The
+// ranges come from a grid of rows shared by the strips (the first entry of each strip at
+// or above each row's lower edge), so that finding one costs two divisions, not two
+// binary searches. Keypoints that cannot be undistorted are left out.
 struct BearingStrips {
   std::vector<double> x, y;
   std::vector<int> keypoint;
   std::vector<int> begin;  // strip s holds the entries [begin[s], begin[s + 1])
   std::vector<double> min_x, max_x;
+  double min_y = 0, row_height = 1;
+  int rows = 1;
+  std::vector<int> row_begin;  // strip s, row r: (rows + 1) * s + r
 };
 
 BearingStrips strips_of(const std::vector<std::optional<Eigen::Vector3d>>& bearings) {
@@ -44,6 +49,7 @@ BearingStrips strips_of(const std::vector<std::optional<Eigen::Vector3d>>& beari
   }
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return bearings[a]->x() < bearings[b]->x(); });
   constexpr int kPerStrip = 200;  // about 30 strips for SIFT's 6000 keypoints
+  constexpr int kPerCell = 4;     // entries of a strip per row, on average
   const int count = static_cast<int>(order.size());
   const int strips = std::clamp(count / kPerStrip, 1, 32);
   BearingStrips result;
@@ -61,7 +67,29 @@ BearingStrips strips_of(const std::vector<std::optional<Eigen::Vector3d>>& beari
     }
     result.begin.push_back(static_cast<int>(result.x.size()));
   }
+  if (count == 0) return result;
+  const auto [low, high] = std::minmax_element(result.y.begin(), result.y.end());
+  result.min_y = *low;
+  result.rows = std::max(1, count / (strips * kPerCell));
+  result.row_height = *high > *low ? (*high - *low) / result.rows : 1.0;
+  for (int s = 0; s < strips; ++s) {
+    const double* y = result.y.data();
+    for (int r = 0; r <= result.rows; ++r) {
+      result.row_begin.push_back(
+          r == result.rows ? result.begin[s + 1]
+                           : static_cast<int>(std::lower_bound(y + result.begin[s], y + result.begin[s + 1],
+                                                               result.min_y + r * result.row_height) -
+                                              y));
+    }
+  }
   return result;
+}
+
+// The row of the grid that holds y, clamped to the grid; rows [row_of(low) - 1,
+// row_of(high) + 1] hold every entry in [low, high] despite the rounding of the division.
+int row_of(const BearingStrips& strips, double y) {
+  const double row = std::floor((y - strips.min_y) / strips.row_height);
+  return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(strips.rows)));
 }
 
 // The entries of strip `s` whose y may put them within `max_residual` of the line
@@ -75,9 +103,12 @@ std::pair<int, int> strip_range(const BearingStrips& strips, int s, double a, do
   const double slack = 1e-7 * (1 + std::abs(y0) + std::abs(y1) + half);
   const double low = std::min(y0, y1) - half - slack, high = std::max(y0, y1) + half + slack;
   if (!std::isfinite(low) || !std::isfinite(high)) return {first, last};  // (nearly) parallel to the strips
-  const double* y = strips.y.data();
-  return {static_cast<int>(std::lower_bound(y + first, y + last, low) - y),
-          static_cast<int>(std::upper_bound(y + first, y + last, high) - y)};
+  // Wholly below or above the grid (by more than a row, far more than rounding).
+  if (high < strips.min_y - strips.row_height || low > strips.min_y + (strips.rows + 1) * strips.row_height) {
+    return {first, first};
+  }
+  const int* row_begin = strips.row_begin.data() + static_cast<ptrdiff_t>(strips.rows + 1) * s;
+  return {row_begin[std::max(row_of(strips, low) - 1, 0)], row_begin[std::min(row_of(strips, high) + 2, strips.rows)]};
 }
 
 // Appends to `hits` the entries (offsets from x, y) whose bearing lies within
@@ -224,13 +255,12 @@ std::vector<Match> match_along_epipolar_lines(const Features& query, const Camer
                         line.y(), line.z(), max_residual, in_strip);
       for (const int entry : in_strip) in_band.push_back(reference_strips.keypoint[first + entry]);
     }
-    // In keypoint order, as an exhaustive scan meets them: ties keep the first keypoint.
-    std::sort(in_band.begin(), in_band.end());
     for (const int j : in_band) {
       if (!in_front_of_both(*query_bearings[i], center_r_in_query, reference_rays[j])) continue;
       const double d =
           descriptor_distance(query.descriptor_kind, query_descriptors, static_cast<int>(i), reference_descriptors, j);
-      if (d < candidate.d1) {
+      // Ties keep the first keypoint, as an exhaustive scan in keypoint order would.
+      if (d < candidate.d1 || (d == candidate.d1 && static_cast<int>(j) < candidate.reference)) {
         candidate.d2 = candidate.d1;
         candidate.d1 = d;
         candidate.reference = static_cast<int>(j);

@@ -40,9 +40,11 @@ struct ObfuscatedQuery {
 ObfuscatedQuery obfuscate(const Obfuscator& obfuscator, const fs::path& models_dir, const QueryInput& query) {
   if (query.already_obfuscated) return {query.image, {}};
   const ObfuscatedImage obfuscated = obfuscator.apply(query.image, {models_dir, query.seed, query.name});
-  // A client sends the image encoded; lossy encodings change what the server sees.
-  return {decode_image(encode_image(obfuscated.image, auto_image_format(obfuscated)), {}, query.name),
-          obfuscated.labels};
+  // A client sends the image encoded; lossy encodings change what the server sees, and
+  // lossless ones do not, so only those are worth the round trip.
+  const ImageFormat format = auto_image_format(obfuscated);
+  if (is_lossless(format)) return {obfuscated.image, obfuscated.labels};
+  return {decode_image(encode_image(obfuscated.image, format), {}, query.name), obfuscated.labels};
 }
 
 // The pose from the references with enough matches, by the chosen solver.
