@@ -90,6 +90,12 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "E5+1: also match again along the pose's epipolar lines in every reference, triangulate the "
                       "completed tracks and keep their pose when more of their points agree with it")
       ->capture_default_str();
+  command->add_option("--lt-guided-tracks", args->lt_guided_tracks,
+                      "LT: also match again along the pose's epipolar lines in every reference, estimate the pose from "
+                      "the points three references agree on and keep it when more of them agree with it than with "
+                      "LT's: 1, 0, or auto (1 where the map's images are obfuscated)")
+      ->check(CLI::IsMember({"auto", "1", "0"}))
+      ->capture_default_str();
   command->add_option("--e5p1-scale", args->e5p1_scale,
                       "E5+1: how a sample fixes the scale of the query's translation: consensus (the scale most "
                       "matches with the other references agree with) or sampled (one more match, the paper's sample)")
@@ -120,6 +126,7 @@ LocalizeOptions localize_options_from(const LocalizeArgs& args) {
   LocalizeOptions options = args.options;
   options.solver = parse_pose_solver(args.solver, "--solver");
   options.refinement.method = parse_pose_refinement(args.refine, "--refine");
+  if (args.lt_guided_tracks != "auto") options.guided.lt_tracks = args.lt_guided_tracks == "1";
   options.e5p1_scale = parse_query_scale(args.e5p1_scale, "--e5p1-scale");
   if (args.rerank == "off") {
     options.rerank.score.reset();

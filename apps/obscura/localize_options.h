@@ -12,6 +12,7 @@ struct LocalizeArgs {
   std::string solver = "e5p1+lt";
   std::string refine = "none";
   std::string e5p1_scale = "consensus";
+  std::string lt_guided_tracks = "auto";
   std::string rerank = "parallax";
   LocalizeOptions options;
 };

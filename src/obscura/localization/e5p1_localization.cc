@@ -108,11 +108,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
 PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& query_camera, const Features& query,
                                         const std::vector<Candidate>& candidates, const E5p1Estimate& e5p1,
                                         const LocalizeOptions& options) {
-  std::vector<GuidedReference> guided_references;
-  for (const Candidate& candidate : candidates) {
-    const LoadedReference& reference = map.references[candidate.reference];
-    guided_references.push_back({&reference.camera, reference.cam_from_world, &reference.features});
-  }
+  const std::vector<GuidedReference> references = guided_references(map, candidates);
   const std::vector<PosedReference> posed = posed_references(map, candidates);
   PoseHypothesis base = e5p1.pose;
   base.tracks_from_guided_matching = true;
@@ -121,7 +117,7 @@ PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& quer
   for (int round = 0; round < 2; ++round) {
     std::vector<QueryObservation> completed = e5p1.inlier_observations;
     const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
-        query, query_camera, guide, guided_references, options.guided.matching, options.matching.matches_per_pair,
+        query, query_camera, guide, references, options.guided.matching, options.matching.matches_per_pair,
         options.threads);
     completed.insert(completed.end(), guided.begin(), guided.end());
     // A wrong guided match on the lines still triangulates from two references, so

@@ -70,6 +70,7 @@ nlohmann::json localize_options_to_json(const LocalizeOptions& options) {
           {"e5p1_min_tracks", options.track_check.min_tracks},
           {"e5p1_track_refinement", options.track_check.refine_pose},
           {"e5p1_guided_tracks", options.guided.tracks},
+          {"lt_guided_tracks", options.guided.lt_tracks ? nlohmann::json(*options.guided.lt_tracks) : "auto"},
           {"guided_rounds", options.guided.rounds},
           {"guided_max_epipolar_distance_px", options.guided.matching.max_epipolar_distance_px},
           {"guided_ratio", options.guided.matching.ratio}};

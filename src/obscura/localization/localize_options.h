@@ -88,6 +88,12 @@ struct GuidedOptions {
   // accepts it with more agreeing points than the inlier tracks' pose, or when that one
   // was rejected.
   bool tracks = true;
+  // LT: match the query along the LT pose's epipolar lines in every reference and
+  // estimate the pose again from the points three references agree on; that pose is kept
+  // when the track check accepts it with more agreeing points than LT's own. Unset: where
+  // the map's images are obfuscated, whose raw matches are few and ambiguous; on originals
+  // LT's own matches are the more precise (docs/accuracy.md, "LT's tracks completed").
+  std::optional<bool> lt_tracks;
   // Rounds of guided matching after the pose: the query is matched again along the
   // pose's lines in each reference and the pose estimated again.
   int rounds = 0;

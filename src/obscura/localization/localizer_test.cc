@@ -204,6 +204,7 @@ TEST_F(LocalizerTest, E5p1PosesWithoutEnoughTriangulatedPointsAreRejected) {
 TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewInlierTracks) {
   const Localizer segment = localizer("segment");
   LocalizeOptions options;
+  options.solver = PoseSolver::kE5p1;  // E5+1's own rejection, not LT's pose in its place
   options.max_epipolar_error_px = 0.5;
   options.guided.tracks = false;
   const LocalizationResult plain = segment.localize(query("0004.jpg"), options);
@@ -225,6 +226,45 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
   EXPECT_GE(rescued.num_tracks_agreeing, 0.5 * rescued.num_points3D);
   EXPECT_LT(center_distance(rescued.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(rescued.cam_from_world, truth_), 0.5);
+}
+
+// LT's pose competes with the pose from the tracks completed along its epipolar lines
+// (points three references agree on): that one is kept when more of its points agree with
+// it, and LT's own pose stays when the completed tracks do not pass the track check.
+TEST_F(LocalizerTest, LtKeepsThePoseOfTracksCompletedAlongItsEpipolarLinesWhenMorePointsAgree) {
+  const Localizer segment = localizer("segment");
+  LocalizeOptions options;
+  options.solver = PoseSolver::kLocalTriangulation;
+  options.guided.lt_tracks = false;
+  const LocalizationResult plain = segment.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(plain.localized) << plain.reason;
+  EXPECT_FALSE(plain.tracks_from_guided_matching);
+
+  options.guided.lt_tracks = true;
+  const LocalizationResult completed = segment.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(completed.localized) << completed.reason;
+  EXPECT_TRUE(completed.tracks_from_guided_matching);
+  EXPECT_EQ(localization_result_to_json(completed)["guided_tracks"], true);
+  EXPECT_GT(completed.num_tracks_agreeing, plain.num_tracks_agreeing);
+  EXPECT_GE(completed.num_tracks_agreeing, 0.5 * completed.num_tracks_checked);
+  EXPECT_LT(center_distance(completed.cam_from_world, truth_), 0.05);
+  EXPECT_LT(rotation_distance_deg(completed.cam_from_world, truth_), 0.5);
+
+  options.track_check.min_tracks = 1000000;
+  const LocalizationResult unchecked = segment.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(unchecked.localized) << unchecked.reason;
+  EXPECT_FALSE(unchecked.tracks_from_guided_matching);
+  EXPECT_TRUE(unchecked.cam_from_world.translation == plain.cam_from_world.translation);
+
+  // Unset, the completion runs where the map's images are obfuscated, not on originals.
+  LocalizeOptions automatic;
+  automatic.solver = PoseSolver::kLocalTriangulation;
+  EXPECT_TRUE(segment.localize(query("0004.jpg"), automatic).tracks_from_guided_matching);
+  const LocalizationResult original = localizer("original").localize(query("0004.jpg"), automatic);
+  ASSERT_TRUE(original.localized) << original.reason;
+  EXPECT_FALSE(original.tracks_from_guided_matching);
+  automatic.guided.lt_tracks = true;  // where asked for, on originals too
+  EXPECT_TRUE(localizer("original").localize(query("0004.jpg"), automatic).tracks_from_guided_matching);
 }
 
 // The default e5p1+lt: a query whose E5+1 pose fails (here: an epipolar threshold no

@@ -16,6 +16,15 @@ std::vector<PosedReference> posed_references(const LoadedMap& map, const std::ve
   return posed;
 }
 
+std::vector<GuidedReference> guided_references(const LoadedMap& map, const std::vector<Candidate>& candidates) {
+  std::vector<GuidedReference> guided;
+  for (const Candidate& candidate : candidates) {
+    const LoadedReference& reference = map.references[candidate.reference];
+    guided.push_back({&reference.camera, reference.cam_from_world, &reference.features});
+  }
+  return guided;
+}
+
 std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObservation>& observations,
                                                    const std::vector<PosedReference>& references,
                                                    const TrackTriangulationOptions& options) {
@@ -38,6 +47,34 @@ PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<Q
   pose_options.min_inliers = min_inliers;
   return estimate_absolute_pose(camera, points2D, points3D, pose_options, scores);
 }
+
+namespace {
+
+// LT triangulates from every match, so its points carry the outliers' noise. Matching
+// again along the epipolar lines of its pose finds the query's true partners among
+// look-alikes, and points three references agree on do not depend on that pose
+// (guided_tracks.h): P3P on them gives a pose that competes with LT's by its support.
+void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                                          const std::vector<Candidate>& candidates, const LocalizeOptions& options,
+                                          PoseHypothesis* pose) {
+  const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
+      query, query_camera, pose->cam_from_world, guided_references(map, candidates), options.guided.matching,
+      options.matching.matches_per_pair, options.threads);
+  const std::vector<QueryPoint3D> points = points_seen_by_three_references(
+      triangulate_observations(guided, posed_references(map, candidates), options.triangulation));
+  if (static_cast<int>(points.size()) < options.track_check.min_tracks) return;
+  const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
+  if (!estimate.success) return;
+  const TrackAgreement agreement =
+      track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px);
+  if (!passes_track_check(agreement, options.track_check) || agreement.agreeing <= pose->num_tracks_agreeing) return;
+  pose->cam_from_world = estimate.cam_from_world;
+  pose->num_tracks_checked = agreement.points;
+  pose->num_tracks_agreeing = agreement.agreeing;
+  pose->tracks_from_guided_matching = true;
+}
+
+}  // namespace
 
 PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
                            const std::vector<Candidate>& candidates, const LocalizeOptions& options) {
@@ -85,6 +122,9 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
                                                      options.max_reprojection_error_px);
     pose.num_tracks_checked = agreement.points;
     pose.num_tracks_agreeing = agreement.agreeing;
+    if (options.guided.lt_tracks.value_or(map.scheme.method != "original")) {
+      complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, options, &pose);
+    }
   }
   return pose;
 }

@@ -5,6 +5,7 @@
 #include "obscura/estimators/pose_estimate.h"
 #include "obscura/features/features.h"
 #include "obscura/localization/candidates.h"
+#include "obscura/localization/guided_tracks.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/localize_options.h"
 #include "obscura/localization/pose_hypothesis.h"
@@ -15,12 +16,19 @@ namespace obscura {
 
 // Local triangulation: the query's matches are linked into tracks through the query,
 // triangulated from the references' known poses, and the pose estimated from those 2D-3D
-// correspondences by P3P LO-RANSAC.
+// correspondences by P3P LO-RANSAC. With options.guided.lt_tracks (by default for
+// obfuscated maps), the query is then
+// matched again along that pose's epipolar lines in every reference, and the pose from the
+// points three references agree on replaces it when it passes the track check with more
+// agreeing points (tracks_from_guided_matching says so).
 PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
                            const std::vector<Candidate>& candidates, const LocalizeOptions& options);
 
 // The candidates' references with their known poses, in the candidates' order.
 std::vector<PosedReference> posed_references(const LoadedMap& map, const std::vector<Candidate>& candidates);
+
+// The candidates' references with their poses and features, for guided matching.
+std::vector<GuidedReference> guided_references(const LoadedMap& map, const std::vector<Candidate>& candidates);
 
 // Observations linked into tracks (triangulation.merge_radius_px) and triangulated.
 std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObservation>& observations,
