@@ -58,7 +58,7 @@ void keep_freed_memory_for_reuse() {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   // Threads' own arenas ignore that threshold: a 64 MB arena heap whose blocks are all
   // free goes back to the kernel, and OpenCV builds its pyramids on its worker threads, so
-  // every query faulted them in again (1.4 million faults in a minute of `serve`; 4,000
+  // every query faulted them in again (1.5-2.0 million faults in a minute of `serve`; 8,600
   // with one arena, docs/performance.md). One arena for all threads keeps the memory; its
   // lock is taken only for blocks the per-thread caches do not hold. The user's own
   // setting (MALLOC_ARENA_MAX, or arena_max in GLIBC_TUNABLES) is left as it is.
