@@ -55,13 +55,14 @@ namespace {
 // look-alikes, and points three references agree on do not depend on that pose
 // (guided_tracks.h): P3P on them gives a pose that competes with LT's by its support.
 void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& query_camera, const Features& query,
-                                          const std::vector<Candidate>& candidates, const LocalizeOptions& options,
+                                          const std::vector<Candidate>& candidates,
+                                          const std::vector<PosedReference>& posed, const LocalizeOptions& options,
                                           PoseHypothesis* pose) {
   const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
       query, query_camera, pose->cam_from_world, guided_references(map, candidates), options.guided.matching,
       options.matching.matches_per_pair, options.threads);
-  const std::vector<QueryPoint3D> points = points_seen_by_three_references(
-      triangulate_observations(guided, posed_references(map, candidates), options.triangulation));
+  const std::vector<QueryPoint3D> points =
+      points_seen_by_three_references(triangulate_observations(guided, posed, options.triangulation));
   if (static_cast<int>(points.size()) < options.track_check.min_tracks) return;
   const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
   if (!estimate.success) return;
@@ -88,8 +89,8 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
                               match.confidence});
     }
   }
-  const std::vector<QueryPoint3D> points =
-      triangulate_observations(observations, posed_references(map, candidates), options.triangulation);
+  const std::vector<PosedReference> posed = posed_references(map, candidates);
+  const std::vector<QueryPoint3D> points = triangulate_observations(observations, posed, options.triangulation);
   PoseHypothesis pose;
   pose.solver = PoseSolver::kLocalTriangulation;
   pose.inlier_matches.resize(candidates.size());
@@ -123,7 +124,7 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
     pose.num_tracks_checked = agreement.points;
     pose.num_tracks_agreeing = agreement.agreeing;
     if (options.guided.lt_tracks.value_or(map.scheme.method != "original")) {
-      complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, options, &pose);
+      complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, posed, options, &pose);
     }
   }
   return pose;

@@ -16,11 +16,10 @@ namespace obscura {
 
 // Local triangulation: the query's matches are linked into tracks through the query,
 // triangulated from the references' known poses, and the pose estimated from those 2D-3D
-// correspondences by P3P LO-RANSAC. With options.guided.lt_tracks (by default for
-// obfuscated maps), the query is then
-// matched again along that pose's epipolar lines in every reference, and the pose from the
-// points three references agree on replaces it when it passes the track check with more
-// agreeing points (tracks_from_guided_matching says so).
+// correspondences by P3P LO-RANSAC. With options.guided.lt_tracks (unset: for obfuscated
+// maps), the query is then matched again along that pose's epipolar lines in every
+// reference, and the pose from the points three references agree on replaces it when it
+// passes the track check with more agreeing points (tracks_from_guided_matching says so).
 PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
                            const std::vector<Candidate>& candidates, const LocalizeOptions& options);
 
