@@ -21,6 +21,7 @@ constexpr std::pair<std::string_view, std::string_view> kFlagOfField[] = {
     {"min_inliers", "--min-inliers"},
     {"track_check.min_agreement", "--e5p1-min-track-agreement"},
     {"track_check.min_tracks", "--e5p1-min-tracks"},
+    {"track_check.min_epipolar_plane_angle_deg", "--min-epipolar-plane-angle"},
     {"guided.rounds", "--guided-rounds"},
     {"guided.matching.max_epipolar_distance_px", "--guided-max-epipolar-distance"},
     {"guided.matching.ratio", "--guided-ratio"},
@@ -82,6 +83,10 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
       ->capture_default_str();
   command->add_option("--e5p1-min-tracks", o.track_check.min_tracks,
                       "E5+1: with fewer triangulated points the pose is not refined, and rejected when the check is on")
+      ->capture_default_str();
+  command->add_option("--min-epipolar-plane-angle", o.track_check.min_epipolar_plane_angle_deg,
+                      "Track check (E5+1, and LT's poses): count only the query points whose references see the "
+                      "query ray in epipolar planes at least this far apart (deg; 0: every point)")
       ->capture_default_str();
   command->add_option("--e5p1-track-refinement", o.track_check.refine_pose,
                       "E5+1: re-estimate the pose by P3P from the query points triangulated from its inlier matches")

@@ -71,7 +71,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
   TrackChecked checked{e5p1};
   PoseHypothesis& pose = checked.pose;
   pose.num_points3D = static_cast<int>(points.size());
-  pose.num_tracks_checked = static_cast<int>(points.size());
+  pose.num_tracks_checked = 0;
   pose.num_tracks_agreeing = 0;
   if (static_cast<int>(points.size()) < check.min_tracks) {
     // Matches seen in one reference only: the scale rests on a handful of matches.
@@ -87,14 +87,20 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     if (refined.success) pose.cam_from_world = refined.cam_from_world;
     checked.refined = refined.success;
   }
-  const TrackAgreement agreement =
-      track_agreement(query_camera, pose.cam_from_world, points, options.max_reprojection_error_px);
+  const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world, points,
+                                                   options.max_reprojection_error_px, check.min_epipolar_plane_angle_deg);
+  pose.num_tracks_checked = agreement.points;
   pose.num_tracks_agreeing = agreement.agreeing;
-  if (!passes_track_check(agreement, check)) {
+  if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
-    pose.reason = fmt::format(
-        "pose rejected: {} of the {} query points triangulated from the references reproject within {} px",
-        agreement.agreeing, points.size(), options.max_reprojection_error_px);
+    pose.reason =
+        agreement.points < check.min_tracks
+            ? fmt::format("pose rejected: {} of the {} query points triangulated from the references are seen in "
+                          "epipolar planes at least {} deg apart (need {})",
+                          agreement.points, points.size(), check.min_epipolar_plane_angle_deg, check.min_tracks)
+            : fmt::format("pose rejected: {} of the {} query points triangulated from the references reproject "
+                          "within {} px",
+                          agreement.agreeing, agreement.points, options.max_reprojection_error_px);
     return checked;
   }
   checked.accepted = true;

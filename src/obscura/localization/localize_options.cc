@@ -64,6 +64,10 @@ void TrackCheckOptions::check() const {
     fail("track_check.min_agreement: expected a fraction in [0, 1], got {}", min_agreement);
   }
   if (min_tracks < 1) fail("track_check.min_tracks: expected >= 1, got {}", min_tracks);
+  if (!(min_epipolar_plane_angle_deg >= 0 && min_epipolar_plane_angle_deg < 90)) {
+    fail("track_check.min_epipolar_plane_angle_deg: expected degrees in [0, 90), got {}",
+         min_epipolar_plane_angle_deg);
+  }
 }
 
 void GuidedOptions::check() const {

@@ -72,10 +72,13 @@ struct TrackTriangulationOptions {
 // `min_agreement` of them reprojecting into the query within max_reprojection_error_px,
 // rejects the pose (min_agreement 0: no check). With `refine_pose`, when at least
 // min_tracks points exist, the pose is re-estimated from them by P3P LO-RANSAC (the
-// E5+1 inliers filter the matches, the points fix the scale).
+// E5+1 inliers filter the matches, the points fix the scale). Only points whose
+// references see the query ray in epipolar planes at least `min_epipolar_plane_angle_deg`
+// apart are counted (track_check.h says why).
 struct TrackCheckOptions {
   double min_agreement = 0.5;
   int min_tracks = 10;
+  double min_epipolar_plane_angle_deg = 2.0;
   bool refine_pose = true;
   void check() const;
 };

@@ -33,6 +33,10 @@ TEST(LocalizeOptionsTest, CheckNamesTheFieldPathExpectedAndActual) {
             "matching.min_matches_per_reference: expected >= 1, got 0");
   EXPECT_EQ(check_message([](LocalizeOptions& o) { o.track_check.min_agreement = 1.5; }),
             "track_check.min_agreement: expected a fraction in [0, 1], got 1.5");
+  EXPECT_EQ(check_message([](LocalizeOptions& o) { o.track_check.min_epipolar_plane_angle_deg = 90; }),
+            "track_check.min_epipolar_plane_angle_deg: expected degrees in [0, 90), got 90");
+  EXPECT_EQ(check_message([](LocalizeOptions& o) { o.track_check.min_epipolar_plane_angle_deg = -1; }),
+            "track_check.min_epipolar_plane_angle_deg: expected degrees in [0, 90), got -1");
   EXPECT_EQ(check_message([](LocalizeOptions& o) { o.guided.matching.ratio = 0; }),
             "guided.matching.ratio: expected in (0, 1], got 0");
   EXPECT_EQ(check_message([](LocalizeOptions& o) { o.ransac.max_iterations = 0; }),

@@ -177,8 +177,9 @@ TEST_F(LocalizerTest, E5p1TrackRefinementAndGuidedMatchingKeepThePoseAccurate) {
   ASSERT_TRUE(result.localized) << result.reason;
   EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
-  EXPECT_GE(result.num_tracks_agreeing, 0.5 * result.num_points3D);
-  EXPECT_GE(result.num_points3D, options.track_check.min_tracks);
+  EXPECT_GE(result.num_tracks_agreeing, 0.5 * result.num_tracks_checked);
+  EXPECT_GE(result.num_tracks_checked, options.track_check.min_tracks);
+  EXPECT_LE(result.num_tracks_checked, result.num_points3D);
   // Matching along the lines of a good pose finds more matches that agree with it.
   EXPECT_GT(result.num_inliers, first.num_inliers);
   EXPECT_EQ(localization_result_to_json(result)["tracks_agreeing"], result.num_tracks_agreeing);
@@ -212,18 +213,18 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
   EXPECT_FALSE(plain.tracks_from_guided_matching);
   EXPECT_FALSE(localization_result_to_json(plain).contains("guided_tracks"));
 
-  options.track_check.min_tracks = plain.num_points3D + 1;
+  options.track_check.min_tracks = plain.num_tracks_checked + 1;
   const LocalizationResult rejected = segment.localize(query("0004.jpg"), options);
   EXPECT_FALSE(rejected.localized);
   EXPECT_NE(rejected.reason.find("query points triangulated"), std::string::npos) << rejected.reason;
 
   options.guided.tracks = true;
   const LocalizationResult rescued = segment.localize(query("0004.jpg"), options);
-  ASSERT_TRUE(rescued.localized) << rescued.reason << " (plain: " << plain.num_points3D << " points)";
+  ASSERT_TRUE(rescued.localized) << rescued.reason << " (plain: " << plain.num_tracks_checked << " points)";
   EXPECT_TRUE(rescued.tracks_from_guided_matching);
   EXPECT_EQ(localization_result_to_json(rescued)["guided_tracks"], true);
-  EXPECT_GE(rescued.num_points3D, options.track_check.min_tracks);
-  EXPECT_GE(rescued.num_tracks_agreeing, 0.5 * rescued.num_points3D);
+  EXPECT_GE(rescued.num_tracks_checked, options.track_check.min_tracks);
+  EXPECT_GE(rescued.num_tracks_agreeing, 0.5 * rescued.num_tracks_checked);
   EXPECT_LT(center_distance(rescued.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(rescued.cam_from_world, truth_), 0.5);
 }

@@ -67,7 +67,8 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
   const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
   if (!estimate.success) return;
   const TrackAgreement agreement =
-      track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px);
+      track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px,
+                      options.track_check.min_epipolar_plane_angle_deg);
   if (!passes_track_check(agreement, options.track_check) || agreement.agreeing <= pose->num_tracks_agreeing) return;
   pose->cam_from_world = estimate.cam_from_world;
   pose->num_tracks_checked = agreement.points;
@@ -120,7 +121,8 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
     // agree on test it as E5+1's track check tests E5+1's.
     const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world,
                                                      points_seen_by_three_references(points),
-                                                     options.max_reprojection_error_px);
+                                                     options.max_reprojection_error_px,
+                                                     options.track_check.min_epipolar_plane_angle_deg);
     pose.num_tracks_checked = agreement.points;
     pose.num_tracks_agreeing = agreement.agreeing;
     if (options.guided.lt_tracks.value_or(map.scheme.method != "original")) {

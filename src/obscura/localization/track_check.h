@@ -13,6 +13,14 @@ namespace obscura {
 // reprojects into the query within a threshold. The points do not depend on the pose, so
 // the share that agrees with it tests the pose independently of how it was estimated
 // (E5+1's epipolar errors, or LT's P3P on the same points).
+//
+// Only points that can test the pose are counted: those whose references see the query
+// ray in epipolar planes at least `min_epipolar_plane_angle_deg` apart. When the planes
+// coincide (the reference centres lie in one plane with the query ray, as at the end of a
+// camera path), every scene point in that plane lies on all of the ray's epipolar lines,
+// so the matching along those lines picks it up and three references triangulate it
+// consistently although it is not the query pixel's point: it disagrees with the right
+// pose, and counting it would reject that pose for points that never constrained it.
 struct TrackAgreement {
   int points = 0;
   int agreeing = 0;
@@ -20,7 +28,13 @@ struct TrackAgreement {
 };
 
 TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
-                               const std::vector<QueryPoint3D>& points, double max_reprojection_error_px);
+                               const std::vector<QueryPoint3D>& points, double max_reprojection_error_px,
+                               double min_epipolar_plane_angle_deg);
+
+// The largest angle (degrees) between the planes through the query ray (`center`,
+// `ray`) and each of the point's reference centres: 0 when they all lie in one plane.
+double epipolar_plane_spread_deg(const Eigen::Vector3d& center, const Eigen::Vector3d& ray,
+                                 const std::vector<Eigen::Vector3d>& reference_centers);
 
 // The track check: at least check.min_tracks points, and at least check.min_agreement of
 // them agreeing.

@@ -30,7 +30,7 @@ TEST(TrackCheck, CountsThePointsThePoseReprojectsWithinTheThreshold) {
   std::vector<QueryPoint3D> points;
   for (int i = 0; i < 6; ++i) points.push_back(point_at(camera, {0.1 * i - 0.3, 0.05 * i, 4.0}, 3, 0.5));
   for (int i = 0; i < 4; ++i) points.push_back(point_at(camera, {0.1 * i, -0.2, 5.0}, 3, 9.0));
-  const TrackAgreement agreement = track_agreement(camera, Rigid3d(), points, 4.0);
+  const TrackAgreement agreement = track_agreement(camera, Rigid3d(), points, 4.0, 0.0);
   EXPECT_EQ(agreement.points, 10);
   EXPECT_EQ(agreement.agreeing, 6);
   EXPECT_DOUBLE_EQ(agreement.share(), 0.6);
@@ -38,11 +38,50 @@ TEST(TrackCheck, CountsThePointsThePoseReprojectsWithinTheThreshold) {
   // A pose 1 m to the side reprojects none of them.
   Rigid3d shifted;
   shifted.translation = Eigen::Vector3d(1.0, 0, 0);
-  EXPECT_EQ(track_agreement(camera, shifted, points, 4.0).agreeing, 0);
+  EXPECT_EQ(track_agreement(camera, shifted, points, 4.0, 0.0).agreeing, 0);
   // Points behind the camera never agree.
   Rigid3d turned;
   turned.translation = Eigen::Vector3d(0, 0, -10.0);
-  EXPECT_EQ(track_agreement(camera, turned, points, 1e6).agreeing, 0);
+  EXPECT_EQ(track_agreement(camera, turned, points, 1e6, 0.0).agreeing, 0);
+}
+
+TEST(TrackCheck, EpipolarPlaneSpreadIsTheWidestAngleBetweenThePlanesThroughTheRay) {
+  const Eigen::Vector3d center(0, 0, 0);
+  const Eigen::Vector3d ray(0, 0, 1);
+  EXPECT_NEAR(epipolar_plane_spread_deg(center, ray, {{1, 0, 0}, {2, 0, 3}, {-1, 0, 9}}), 0.0, 1e-9);
+  EXPECT_NEAR(epipolar_plane_spread_deg(center, ray, {{1, 0, 0}, {0, 1, 0}}), 90.0, 1e-9);
+  EXPECT_NEAR(epipolar_plane_spread_deg(center, ray, {{1, 0, 0}, {1, 1, 4}, {2, 0, 0}}), 45.0, 1e-9);
+  // Planes are lines through the ray: a centre on the opposite side spans no angle.
+  EXPECT_NEAR(epipolar_plane_spread_deg(center, ray, {{1, 1, 0}, {-1, -1, 0}}), 0.0, 1e-9);
+  // A centre on the ray lies in every plane and widens nothing.
+  EXPECT_NEAR(epipolar_plane_spread_deg(center, ray, {{1, 0, 0}, {0, 0, 5}, {0, 1, 1}}), 90.0, 1e-9);
+  EXPECT_NEAR(epipolar_plane_spread_deg({0, 0, 1}, ray, {{1, 0, 0}, {2, 0, 5}}), 0.0, 1e-9);
+}
+
+TEST(TrackCheck, PointsWhoseReferencesShareOneEpipolarPlaneWithTheQueryRayAreNotCounted) {
+  const Camera camera = pinhole();
+  std::vector<QueryPoint3D> points;
+  // Six points seen from references around the query, which agree with the pose...
+  for (int i = 0; i < 6; ++i) {
+    QueryPoint3D point = point_at(camera, {0.1 * i - 0.3, 0.05 * i, 4.0}, 3, 0.5);
+    point.reference_centers = {{1, 0, 0}, {0, 1, 0}, {-1, 1, 0}};
+    points.push_back(point);
+  }
+  // ...and four 30 px off, whose references lie in one plane with the query ray: scene
+  // points of that plane that matching along the ray's epipolar lines picked up.
+  for (int i = 0; i < 4; ++i) {
+    QueryPoint3D point = point_at(camera, {0.1 * i, -0.2, 5.0}, 3, 30.0);
+    const Eigen::Vector3d ray = camera.unproject(point.query_point).value();
+    const Eigen::Vector3d along = ray.cross(Eigen::Vector3d::UnitY()).normalized();
+    point.reference_centers = {0.5 * along + 2 * ray, 1.0 * along, 1.5 * along - ray};
+    points.push_back(point);
+  }
+  const TrackAgreement all = track_agreement(camera, Rigid3d(), points, 4.0, 0.0);
+  EXPECT_EQ(all.points, 10);
+  EXPECT_EQ(all.agreeing, 6);
+  const TrackAgreement constraining = track_agreement(camera, Rigid3d(), points, 4.0, 2.0);
+  EXPECT_EQ(constraining.points, 6);
+  EXPECT_EQ(constraining.agreeing, 6);
 }
 
 TEST(TrackCheck, NeedsEnoughPointsAndEnoughOfThemAgreeing) {
