@@ -85,8 +85,9 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "E5+1: with fewer triangulated points the pose is not refined, and rejected when the check is on")
       ->capture_default_str();
   command->add_option("--min-epipolar-plane-angle", o.track_check.min_epipolar_plane_angle_deg,
-                      "Track check (E5+1, and LT's poses): count only the query points whose references see the "
-                      "query ray in epipolar planes at least this far apart (deg; 0: every point)")
+                      "Track check on tracks completed along a pose's epipolar lines: count only the query points "
+                      "whose references see the query ray in epipolar planes at least this far apart (deg; 0: every "
+                      "point)")
       ->capture_default_str();
   command->add_option("--e5p1-track-refinement", o.track_check.refine_pose,
                       "E5+1: re-estimate the pose by P3P from the query points triangulated from its inlier matches")

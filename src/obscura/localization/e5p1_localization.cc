@@ -64,9 +64,12 @@ struct TrackChecked {
 
 // The E5+1 pose checked against query points triangulated from the references alone
 // (track_check.min_agreement), and with track_check.refine_pose re-estimated from them;
-// not accepted when there are too few points or they reject the pose.
+// not accepted when there are too few points or they reject the pose. Points whose
+// references see the query ray in epipolar planes less than `min_epipolar_plane_angle_deg`
+// apart are not counted (track_check.h).
 TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<QueryPoint3D>& points,
-                               const PoseHypothesis& e5p1, const LocalizeOptions& options) {
+                               const PoseHypothesis& e5p1, double min_epipolar_plane_angle_deg,
+                               const LocalizeOptions& options) {
   const TrackCheckOptions& check = options.track_check;
   TrackChecked checked{e5p1};
   PoseHypothesis& pose = checked.pose;
@@ -88,19 +91,20 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     checked.refined = refined.success;
   }
   const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world, points,
-                                                   options.max_reprojection_error_px, check.min_epipolar_plane_angle_deg);
+                                                   options.max_reprojection_error_px, min_epipolar_plane_angle_deg);
   pose.num_tracks_checked = agreement.points;
   pose.num_tracks_agreeing = agreement.agreeing;
   if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
     pose.reason =
-        agreement.points < check.min_tracks
+        agreement.constraining_points < check.min_tracks
             ? fmt::format("pose rejected: {} of the {} query points triangulated from the references are seen in "
                           "epipolar planes at least {} deg apart (need {})",
-                          agreement.points, points.size(), check.min_epipolar_plane_angle_deg, check.min_tracks)
+                          agreement.constraining_points, points.size(), min_epipolar_plane_angle_deg, check.min_tracks)
             : fmt::format("pose rejected: {} of the {} query points triangulated from the references reproject "
                           "within {} px",
-                          agreement.agreeing, agreement.points, options.max_reprojection_error_px);
+                          agreement.constraining_agreeing, agreement.constraining_points,
+                          options.max_reprojection_error_px);
     return checked;
   }
   checked.accepted = true;
@@ -130,7 +134,7 @@ PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& quer
     // only points three references agree on are checked.
     const std::vector<QueryPoint3D> points =
         points_seen_by_three_references(triangulate_observations(completed, posed, options.triangulation));
-    checked = check_with_tracks(query_camera, points, base, options);
+    checked = check_with_tracks(query_camera, points, base, options.track_check.min_epipolar_plane_angle_deg, options);
     if (checked.accepted || !checked.refined) break;
     guide = checked.pose.cam_from_world;
   }
@@ -149,7 +153,9 @@ PoseHypothesis localize_e5p1(const LoadedMap& map, const Camera& query_camera, c
   // disagree with any pose.
   const std::vector<QueryPoint3D> inlier_points =
       triangulate_observations(e5p1.inlier_observations, posed_references(map, candidates), options.triangulation);
-  const TrackChecked from_inlier_tracks = check_with_tracks(query_camera, inlier_points, e5p1.pose, options);
+  // Every point counts: a raw match off the query ray but on its epipolar lines had to
+  // win the ratio test over the whole reference, not only over a band.
+  const TrackChecked from_inlier_tracks = check_with_tracks(query_camera, inlier_points, e5p1.pose, 0.0, options);
   if (!options.guided.tracks) return from_inlier_tracks.pose;
   const PoseHypothesis from_guided_tracks =
       check_with_guided_tracks(map, query_camera, query, candidates, e5p1, options);

@@ -72,9 +72,10 @@ struct TrackTriangulationOptions {
 // `min_agreement` of them reprojecting into the query within max_reprojection_error_px,
 // rejects the pose (min_agreement 0: no check). With `refine_pose`, when at least
 // min_tracks points exist, the pose is re-estimated from them by P3P LO-RANSAC (the
-// E5+1 inliers filter the matches, the points fix the scale). Only points whose
-// references see the query ray in epipolar planes at least `min_epipolar_plane_angle_deg`
-// apart are counted (track_check.h says why).
+// E5+1 inliers filter the matches, the points fix the scale). Of the tracks completed by
+// matching along a pose's epipolar lines, only points whose references see the query ray
+// in epipolar planes at least `min_epipolar_plane_angle_deg` apart are counted
+// (track_check.h says why).
 struct TrackCheckOptions {
   double min_agreement = 0.5;
   int min_tracks = 10;

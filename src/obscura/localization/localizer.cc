@@ -71,8 +71,12 @@ Solved solve(const LoadedMap& map, const Camera& camera, const Features& feature
   // LT triangulates from all matches where E5+1's tracks came from its inliers only, so it
   // can stand where E5+1's pose failed; its pose must pass the check E5+1's had to pass.
   PoseHypothesis fallback = localize_lt(map, camera, features, usable, options);
-  const TrackAgreement agreement{fallback.num_tracks_checked, fallback.num_tracks_agreeing};
-  if (!fallback.localized || !passes_track_check(agreement, options.track_check)) {
+  // LT's pose from tracks completed along its epipolar lines replaced LT's own only after
+  // passing the check; LT's own points are raw matches, checked in full.
+  const TrackAgreement agreement{fallback.num_tracks_checked, fallback.num_tracks_agreeing,
+                                 fallback.num_tracks_checked, fallback.num_tracks_agreeing};
+  if (!fallback.localized ||
+      (!fallback.tracks_from_guided_matching && !passes_track_check(agreement, options.track_check))) {
     const std::string lt_reason =
         fallback.localized ? fmt::format("track check: {} of {} points seen by three references agree",
                                          agreement.agreeing, agreement.points)

@@ -177,9 +177,8 @@ TEST_F(LocalizerTest, E5p1TrackRefinementAndGuidedMatchingKeepThePoseAccurate) {
   ASSERT_TRUE(result.localized) << result.reason;
   EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
-  EXPECT_GE(result.num_tracks_agreeing, 0.5 * result.num_tracks_checked);
-  EXPECT_GE(result.num_tracks_checked, options.track_check.min_tracks);
-  EXPECT_LE(result.num_tracks_checked, result.num_points3D);
+  EXPECT_GE(result.num_tracks_agreeing, 0.5 * result.num_points3D);
+  EXPECT_GE(result.num_points3D, options.track_check.min_tracks);
   // Matching along the lines of a good pose finds more matches that agree with it.
   EXPECT_GT(result.num_inliers, first.num_inliers);
   EXPECT_EQ(localization_result_to_json(result)["tracks_agreeing"], result.num_tracks_agreeing);
@@ -207,6 +206,9 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
   LocalizeOptions options;
   options.solver = PoseSolver::kE5p1;  // E5+1's own rejection, not LT's pose in its place
   options.max_epipolar_error_px = 0.5;
+  // Every completed point counts here, so that the rescue is measured against the
+  // inlier tracks' count alone (TrackCheck tests which points count).
+  options.track_check.min_epipolar_plane_angle_deg = 0;
   options.guided.tracks = false;
   const LocalizationResult plain = segment.localize(query("0004.jpg"), options);
   ASSERT_TRUE(plain.localized) << plain.reason;

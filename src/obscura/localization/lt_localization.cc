@@ -121,8 +121,7 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
     // agree on test it as E5+1's track check tests E5+1's.
     const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world,
                                                      points_seen_by_three_references(points),
-                                                     options.max_reprojection_error_px,
-                                                     options.track_check.min_epipolar_plane_angle_deg);
+                                                     options.max_reprojection_error_px, 0.0);
     pose.num_tracks_checked = agreement.points;
     pose.num_tracks_agreeing = agreement.agreeing;
     if (options.guided.lt_tracks.value_or(map.scheme.method != "original")) {

@@ -28,23 +28,26 @@ TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_fr
   const double max_error2 = max_reprojection_error_px * max_reprojection_error_px;
   const Eigen::Vector3d center = cam_from_world.center();
   for (const QueryPoint3D& point : points) {
+    ++agreement.points;
+    const Eigen::Vector3d in_query = cam_from_world * point.point;
+    const bool agrees =
+        in_query.z() > 0 && (query_camera.project(in_query) - point.query_point).squaredNorm() < max_error2;
+    agreement.agreeing += agrees;
     if (min_epipolar_plane_angle_deg > 0) {
       const std::optional<Eigen::Vector3d> ray_in_camera = query_camera.unproject(point.query_point);
       if (!ray_in_camera) continue;
       const Eigen::Vector3d ray = cam_from_world.rotation.conjugate() * *ray_in_camera;
       if (epipolar_plane_spread_deg(center, ray, point.reference_centers) < min_epipolar_plane_angle_deg) continue;
     }
-    ++agreement.points;
-    const Eigen::Vector3d in_query = cam_from_world * point.point;
-    if (in_query.z() <= 0) continue;
-    agreement.agreeing += (query_camera.project(in_query) - point.query_point).squaredNorm() < max_error2;
+    ++agreement.constraining_points;
+    agreement.constraining_agreeing += agrees;
   }
   return agreement;
 }
 
 bool passes_track_check(const TrackAgreement& agreement, const TrackCheckOptions& check) {
-  return agreement.points >= check.min_tracks &&
-         agreement.agreeing >= check.min_agreement * static_cast<double>(agreement.points);
+  return agreement.constraining_points >= check.min_tracks &&
+         agreement.constraining_agreeing >= check.min_agreement * static_cast<double>(agreement.constraining_points);
 }
 
 std::vector<QueryPoint3D> points_seen_by_three_references(std::vector<QueryPoint3D> points) {

@@ -14,16 +14,22 @@ namespace obscura {
 // the share that agrees with it tests the pose independently of how it was estimated
 // (E5+1's epipolar errors, or LT's P3P on the same points).
 //
-// Only points that can test the pose are counted: those whose references see the query
-// ray in epipolar planes at least `min_epipolar_plane_angle_deg` apart. When the planes
-// coincide (the reference centres lie in one plane with the query ray, as at the end of a
-// camera path), every scene point in that plane lies on all of the ray's epipolar lines,
-// so the matching along those lines picks it up and three references triangulate it
-// consistently although it is not the query pixel's point: it disagrees with the right
-// pose, and counting it would reject that pose for points that never constrained it.
+// The check itself counts only the points that can test the pose (`constraining_*`):
+// with `min_epipolar_plane_angle_deg` > 0, those whose references see the query ray in
+// epipolar planes at least that far apart. Callers set it for tracks completed by
+// matching along the pose's epipolar lines. When the planes coincide (the reference
+// centres lie in one plane with the query ray, as at the end of a camera path), every
+// scene point in that plane lies on all of the ray's epipolar lines; matching in a band
+// around those lines picks it up, and three references triangulate it consistently
+// although it is not the query pixel's point. It disagrees with the right pose, and
+// counting it would reject that pose for points that never constrained it. A raw match
+// had to win its ratio test over the whole reference, so tracks of raw matches are
+// checked in full (0). Poses are compared on all their points (`points`, `agreeing`).
 struct TrackAgreement {
   int points = 0;
   int agreeing = 0;
+  int constraining_points = 0;
+  int constraining_agreeing = 0;
   double share() const { return points > 0 ? static_cast<double>(agreeing) / points : 0.0; }
 };
 
@@ -36,8 +42,8 @@ TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_fr
 double epipolar_plane_spread_deg(const Eigen::Vector3d& center, const Eigen::Vector3d& ray,
                                  const std::vector<Eigen::Vector3d>& reference_centers);
 
-// The track check: at least check.min_tracks points, and at least check.min_agreement of
-// them agreeing.
+// The track check: at least check.min_tracks constraining points, and at least
+// check.min_agreement of them agreeing.
 bool passes_track_check(const TrackAgreement& agreement, const TrackCheckOptions& check);
 
 // Points that three or more references agree on. When the reference centres and the

@@ -34,6 +34,9 @@ TEST(TrackCheck, CountsThePointsThePoseReprojectsWithinTheThreshold) {
   EXPECT_EQ(agreement.points, 10);
   EXPECT_EQ(agreement.agreeing, 6);
   EXPECT_DOUBLE_EQ(agreement.share(), 0.6);
+  // Without an angle, every point is checked.
+  EXPECT_EQ(agreement.constraining_points, 10);
+  EXPECT_EQ(agreement.constraining_agreeing, 6);
 
   // A pose 1 m to the side reprojects none of them.
   Rigid3d shifted;
@@ -76,22 +79,29 @@ TEST(TrackCheck, PointsWhoseReferencesShareOneEpipolarPlaneWithTheQueryRayAreNot
     point.reference_centers = {0.5 * along + 2 * ray, 1.0 * along, 1.5 * along - ray};
     points.push_back(point);
   }
-  const TrackAgreement all = track_agreement(camera, Rigid3d(), points, 4.0, 0.0);
-  EXPECT_EQ(all.points, 10);
-  EXPECT_EQ(all.agreeing, 6);
-  const TrackAgreement constraining = track_agreement(camera, Rigid3d(), points, 4.0, 2.0);
-  EXPECT_EQ(constraining.points, 6);
-  EXPECT_EQ(constraining.agreeing, 6);
+  const TrackAgreement agreement = track_agreement(camera, Rigid3d(), points, 4.0, 2.0);
+  EXPECT_EQ(agreement.points, 10);
+  EXPECT_EQ(agreement.agreeing, 6);
+  EXPECT_EQ(agreement.constraining_points, 6);
+  EXPECT_EQ(agreement.constraining_agreeing, 6);
+  TrackCheckOptions check;
+  check.min_tracks = 6;
+  check.min_agreement = 0.7;
+  EXPECT_TRUE(passes_track_check(agreement, check));
+  EXPECT_FALSE(passes_track_check(track_agreement(camera, Rigid3d(), points, 4.0, 0.0), check));
 }
 
 TEST(TrackCheck, NeedsEnoughPointsAndEnoughOfThemAgreeing) {
   TrackCheckOptions check;
   check.min_tracks = 10;
   check.min_agreement = 0.5;
-  EXPECT_TRUE(passes_track_check({10, 5}, check));
-  EXPECT_FALSE(passes_track_check({10, 4}, check));
-  EXPECT_FALSE(passes_track_check({9, 9}, check));
+  EXPECT_TRUE(passes_track_check({10, 5, 10, 5}, check));
+  EXPECT_FALSE(passes_track_check({10, 4, 10, 4}, check));
+  EXPECT_FALSE(passes_track_check({9, 9, 9, 9}, check));
   EXPECT_FALSE(passes_track_check({}, check));
+  // Only the constraining points are checked.
+  EXPECT_TRUE(passes_track_check({30, 5, 10, 5}, check));
+  EXPECT_FALSE(passes_track_check({30, 30, 9, 9}, check));
   EXPECT_EQ(TrackAgreement{}.share(), 0.0);
 }
 
