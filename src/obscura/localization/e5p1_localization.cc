@@ -74,7 +74,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
   TrackChecked checked{e5p1};
   PoseHypothesis& pose = checked.pose;
   pose.num_points3D = static_cast<int>(points.size());
-  pose.num_tracks_checked = 0;
+  pose.num_tracks_checked = static_cast<int>(points.size());
   pose.num_tracks_agreeing = 0;
   if (static_cast<int>(points.size()) < check.min_tracks) {
     // Matches seen in one reference only: the scale rests on a handful of matches.
@@ -92,7 +92,6 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
   }
   const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world, points,
                                                    options.max_reprojection_error_px, min_epipolar_plane_angle_deg);
-  pose.num_tracks_checked = agreement.points;
   pose.num_tracks_agreeing = agreement.agreeing;
   if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
