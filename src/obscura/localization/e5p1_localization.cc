@@ -64,12 +64,14 @@ struct TrackChecked {
 
 // The E5+1 pose checked against query points triangulated from the references alone
 // (track_check.min_agreement), and with track_check.refine_pose re-estimated from them;
-// not accepted when there are too few points or they reject the pose. Points whose
-// references see the query ray in epipolar planes less than `min_epipolar_plane_angle_deg`
-// apart are not counted (track_check.h).
+// not accepted when there are too few points or they reject the pose. Of completed tracks
+// (`tracks_completed`), points whose references see the query ray in epipolar planes less than
+// track_check.min_epipolar_plane_angle_deg apart are not counted (track_check.h); tracks
+// of raw matches are counted in full: a raw match off the query ray but on its epipolar
+// lines had to win the ratio test over the whole reference, not only over a band.
 TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<QueryPoint3D>& points,
-                               const PoseHypothesis& e5p1, double min_epipolar_plane_angle_deg,
-                               const LocalizeOptions& options) {
+                               const std::vector<PosedReference>& references, bool tracks_completed,
+                               const PoseHypothesis& e5p1, const LocalizeOptions& options) {
   const TrackCheckOptions& check = options.track_check;
   TrackChecked checked{e5p1};
   PoseHypothesis& pose = checked.pose;
@@ -90,8 +92,10 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     if (refined.success) pose.cam_from_world = refined.cam_from_world;
     checked.refined = refined.success;
   }
+  const double min_epipolar_plane_angle_deg = tracks_completed ? check.min_epipolar_plane_angle_deg : 0.0;
   const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world, points,
-                                                   options.max_reprojection_error_px, min_epipolar_plane_angle_deg);
+                                                   options.max_reprojection_error_px, references,
+                                                   min_epipolar_plane_angle_deg);
   pose.num_tracks_agreeing = agreement.agreeing;
   if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
@@ -115,10 +119,10 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
 // is rejected, a second round matches along the lines of the pose those points gave, whose
 // scale no longer comes from E5+1.
 PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& query_camera, const Features& query,
-                                        const std::vector<Candidate>& candidates, const E5p1Estimate& e5p1,
+                                        const std::vector<Candidate>& candidates,
+                                        const std::vector<PosedReference>& posed, const E5p1Estimate& e5p1,
                                         const LocalizeOptions& options) {
   const std::vector<GuidedReference> references = guided_references(map, candidates);
-  const std::vector<PosedReference> posed = posed_references(map, candidates);
   PoseHypothesis base = e5p1.pose;
   base.tracks_from_guided_matching = true;
   TrackChecked checked{base};
@@ -133,7 +137,7 @@ PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& quer
     // only points three references agree on are checked.
     const std::vector<QueryPoint3D> points =
         points_seen_by_three_references(triangulate_observations(completed, posed, options.triangulation));
-    checked = check_with_tracks(query_camera, points, base, options.track_check.min_epipolar_plane_angle_deg, options);
+    checked = check_with_tracks(query_camera, points, posed, /*tracks_completed=*/true, base, options);
     if (checked.accepted || !checked.refined) break;
     guide = checked.pose.cam_from_world;
   }
@@ -150,14 +154,14 @@ PoseHypothesis localize_e5p1(const LoadedMap& map, const Camera& query_camera, c
 
   // The tracks, from the pose's inlier matches only: outliers would add tracks that
   // disagree with any pose.
+  const std::vector<PosedReference> posed = posed_references(map, candidates);
   const std::vector<QueryPoint3D> inlier_points =
-      triangulate_observations(e5p1.inlier_observations, posed_references(map, candidates), options.triangulation);
-  // Every point counts: a raw match off the query ray but on its epipolar lines had to
-  // win the ratio test over the whole reference, not only over a band.
-  const TrackChecked from_inlier_tracks = check_with_tracks(query_camera, inlier_points, e5p1.pose, 0.0, options);
+      triangulate_observations(e5p1.inlier_observations, posed, options.triangulation);
+  const TrackChecked from_inlier_tracks =
+      check_with_tracks(query_camera, inlier_points, posed, /*tracks_completed=*/false, e5p1.pose, options);
   if (!options.guided.tracks) return from_inlier_tracks.pose;
   const PoseHypothesis from_guided_tracks =
-      check_with_guided_tracks(map, query_camera, query, candidates, e5p1, options);
+      check_with_guided_tracks(map, query_camera, query, candidates, posed, e5p1, options);
   // Both poses rest on points triangulated from the references alone; as in RANSAC, the
   // one more of them agree with wins.
   if (from_inlier_tracks.accepted && (!from_guided_tracks.localized || from_guided_tracks.num_tracks_agreeing <=

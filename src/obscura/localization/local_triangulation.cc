@@ -70,7 +70,6 @@ std::vector<QueryPoint3D> triangulate_query_tracks(const std::vector<QueryTrack>
       const TrackObservation& observation = track.observations[best_supporters[i]];
       result.references.push_back(observation.reference);
       result.reference_points.push_back(observation.point);
-      result.reference_centers.push_back(references[observation.reference].cam_from_world.center());
       result.confidence = std::max(result.confidence, observation.confidence);
     }
     if (result.references.size() < 2) continue;

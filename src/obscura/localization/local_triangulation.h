@@ -27,7 +27,6 @@ struct QueryPoint3D {
   float confidence = 0;            // the best of its matches
   std::vector<int> references;     // the references whose observations agree with it
   std::vector<Eigen::Vector2d> reference_points;  // their observed pixels
-  std::vector<Eigen::Vector3d> reference_centers;  // and their centres (world)
 };
 
 // Triangulates each track with two or more references from the references' known poses.

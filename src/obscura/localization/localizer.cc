@@ -12,7 +12,6 @@
 #include "obscura/localization/lt_localization.h"
 #include "obscura/localization/pose_confidence.h"
 #include "obscura/localization/segment_refinement.h"
-#include "obscura/localization/track_check.h"
 #include "obscura/map/loaded_map.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/util/error.h"
@@ -71,15 +70,10 @@ Solved solve(const LoadedMap& map, const Camera& camera, const Features& feature
   // LT triangulates from all matches where E5+1's tracks came from its inliers only, so it
   // can stand where E5+1's pose failed; its pose must pass the check E5+1's had to pass.
   PoseHypothesis fallback = localize_lt(map, camera, features, usable, options);
-  // LT's pose from tracks completed along its epipolar lines replaced LT's own only after
-  // passing the check; LT's own points are raw matches, checked in full.
-  const TrackAgreement agreement{fallback.num_tracks_checked, fallback.num_tracks_agreeing,
-                                 fallback.num_tracks_checked, fallback.num_tracks_agreeing};
-  if (!fallback.localized ||
-      (!fallback.tracks_from_guided_matching && !passes_track_check(agreement, options.track_check))) {
+  if (!fallback.localized || !fallback.tracks_pass_check) {
     const std::string lt_reason =
         fallback.localized ? fmt::format("track check: {} of {} points seen by three references agree",
-                                         agreement.agreeing, agreement.points)
+                                         fallback.num_tracks_agreeing, fallback.num_tracks_checked)
                            : fallback.reason;
     solved.pose.reason = fmt::format("{}; lt: {}", solved.pose.reason, lt_reason);
     return solved;

@@ -67,12 +67,13 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
   const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
   if (!estimate.success) return;
   const TrackAgreement agreement =
-      track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px,
+      track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px, posed,
                       options.track_check.min_epipolar_plane_angle_deg);
   if (!passes_track_check(agreement, options.track_check) || agreement.agreeing <= pose->num_tracks_agreeing) return;
   pose->cam_from_world = estimate.cam_from_world;
   pose->num_tracks_checked = agreement.points;
   pose->num_tracks_agreeing = agreement.agreeing;
+  pose->tracks_pass_check = true;
   pose->tracks_from_guided_matching = true;
 }
 
@@ -121,9 +122,10 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
     // agree on test it as E5+1's track check tests E5+1's.
     const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world,
                                                      points_seen_by_three_references(points),
-                                                     options.max_reprojection_error_px, 0.0);
+                                                     options.max_reprojection_error_px);
     pose.num_tracks_checked = agreement.points;
     pose.num_tracks_agreeing = agreement.agreeing;
+    pose.tracks_pass_check = passes_track_check(agreement, options.track_check);
     if (options.guided.lt_tracks.value_or(map.scheme.method != "original")) {
       complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, posed, options, &pose);
     }

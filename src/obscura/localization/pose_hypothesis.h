@@ -29,6 +29,9 @@ struct PoseHypothesis {
   // references.
   int num_tracks_checked = 0;
   int num_tracks_agreeing = 0;
+  // LT: whether its pose passes the track check (decided where its points are known:
+  // completed tracks count only the points that can test the pose).
+  bool tracks_pass_check = false;
   bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
   std::string solver_fallback;  // "lt (e5p1: why it failed)" when LT gave the pose for e5p1+lt
   // Per reference given to the stage, in that order.

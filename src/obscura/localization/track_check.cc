@@ -22,11 +22,17 @@ double epipolar_plane_spread_deg(const Eigen::Vector3d& center, const Eigen::Vec
 }
 
 TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
+                               const std::vector<QueryPoint3D>& points, double max_reprojection_error_px) {
+  return track_agreement(query_camera, cam_from_world, points, max_reprojection_error_px, {}, 0.0);
+}
+
+TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
                                const std::vector<QueryPoint3D>& points, double max_reprojection_error_px,
-                               double min_epipolar_plane_angle_deg) {
+                               const std::vector<PosedReference>& references, double min_epipolar_plane_angle_deg) {
   TrackAgreement agreement;
   const double max_error2 = max_reprojection_error_px * max_reprojection_error_px;
   const Eigen::Vector3d center = cam_from_world.center();
+  std::vector<Eigen::Vector3d> reference_centers;
   for (const QueryPoint3D& point : points) {
     ++agreement.points;
     const Eigen::Vector3d in_query = cam_from_world * point.point;
@@ -37,7 +43,9 @@ TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_fr
       const std::optional<Eigen::Vector3d> ray_in_camera = query_camera.unproject(point.query_point);
       if (!ray_in_camera) continue;
       const Eigen::Vector3d ray = cam_from_world.rotation.conjugate() * *ray_in_camera;
-      if (epipolar_plane_spread_deg(center, ray, point.reference_centers) < min_epipolar_plane_angle_deg) continue;
+      reference_centers.clear();
+      for (const int r : point.references) reference_centers.push_back(references[r].cam_from_world.center());
+      if (epipolar_plane_spread_deg(center, ray, reference_centers) < min_epipolar_plane_angle_deg) continue;
     }
     ++agreement.constraining_points;
     agreement.constraining_agreeing += agrees;

@@ -14,10 +14,10 @@ namespace obscura {
 // the share that agrees with it tests the pose independently of how it was estimated
 // (E5+1's epipolar errors, or LT's P3P on the same points).
 //
-// The check itself counts only the points that can test the pose (`constraining_*`):
-// with `min_epipolar_plane_angle_deg` > 0, those whose references see the query ray in
-// epipolar planes at least that far apart. Callers set it for tracks completed by
-// matching along the pose's epipolar lines. When the planes coincide (the reference
+// The check itself counts only the points that can test the pose (`constraining_*`). For
+// tracks completed by matching along the pose's epipolar lines (the overload with the
+// references the points' indices name), those are the points whose references see the
+// query ray in epipolar planes at least `min_epipolar_plane_angle_deg` apart. When the planes coincide (the reference
 // centres lie in one plane with the query ray, as at the end of a camera path), every
 // scene point in that plane lies on all of the ray's epipolar lines; matching in a band
 // around those lines picks it up, and three references triangulate it consistently
@@ -34,8 +34,10 @@ struct TrackAgreement {
 };
 
 TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
+                               const std::vector<QueryPoint3D>& points, double max_reprojection_error_px);
+TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
                                const std::vector<QueryPoint3D>& points, double max_reprojection_error_px,
-                               double min_epipolar_plane_angle_deg);
+                               const std::vector<PosedReference>& references, double min_epipolar_plane_angle_deg);
 
 // The largest angle (degrees) between the planes through the query ray (`center`,
 // `ray`) and each of the point's reference centres: 0 when they all lie in one plane.

@@ -30,7 +30,7 @@ TEST(TrackCheck, CountsThePointsThePoseReprojectsWithinTheThreshold) {
   std::vector<QueryPoint3D> points;
   for (int i = 0; i < 6; ++i) points.push_back(point_at(camera, {0.1 * i - 0.3, 0.05 * i, 4.0}, 3, 0.5));
   for (int i = 0; i < 4; ++i) points.push_back(point_at(camera, {0.1 * i, -0.2, 5.0}, 3, 9.0));
-  const TrackAgreement agreement = track_agreement(camera, Rigid3d(), points, 4.0, 0.0);
+  const TrackAgreement agreement = track_agreement(camera, Rigid3d(), points, 4.0);
   EXPECT_EQ(agreement.points, 10);
   EXPECT_EQ(agreement.agreeing, 6);
   EXPECT_DOUBLE_EQ(agreement.share(), 0.6);
@@ -41,11 +41,11 @@ TEST(TrackCheck, CountsThePointsThePoseReprojectsWithinTheThreshold) {
   // A pose 1 m to the side reprojects none of them.
   Rigid3d shifted;
   shifted.translation = Eigen::Vector3d(1.0, 0, 0);
-  EXPECT_EQ(track_agreement(camera, shifted, points, 4.0, 0.0).agreeing, 0);
+  EXPECT_EQ(track_agreement(camera, shifted, points, 4.0).agreeing, 0);
   // Points behind the camera never agree.
   Rigid3d turned;
   turned.translation = Eigen::Vector3d(0, 0, -10.0);
-  EXPECT_EQ(track_agreement(camera, turned, points, 1e6, 0.0).agreeing, 0);
+  EXPECT_EQ(track_agreement(camera, turned, points, 1e6).agreeing, 0);
 }
 
 TEST(TrackCheck, EpipolarPlaneSpreadIsTheWidestAngleBetweenThePlanesThroughTheRay) {
@@ -63,11 +63,15 @@ TEST(TrackCheck, EpipolarPlaneSpreadIsTheWidestAngleBetweenThePlanesThroughTheRa
 
 TEST(TrackCheck, PointsWhoseReferencesShareOneEpipolarPlaneWithTheQueryRayAreNotCounted) {
   const Camera camera = pinhole();
+  std::vector<PosedReference> references;
+  for (const Eigen::Vector3d& center : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 1, 0)}) {
+    references.push_back({&camera, Rigid3d::from_center(Eigen::Matrix3d::Identity(), center)});
+  }
   std::vector<QueryPoint3D> points;
   // Six points seen from references around the query, which agree with the pose...
   for (int i = 0; i < 6; ++i) {
     QueryPoint3D point = point_at(camera, {0.1 * i - 0.3, 0.05 * i, 4.0}, 3, 0.5);
-    point.reference_centers = {{1, 0, 0}, {0, 1, 0}, {-1, 1, 0}};
+    point.references = {0, 1, 2};
     points.push_back(point);
   }
   // ...and four 30 px off, whose references lie in one plane with the query ray: scene
@@ -76,10 +80,15 @@ TEST(TrackCheck, PointsWhoseReferencesShareOneEpipolarPlaneWithTheQueryRayAreNot
     QueryPoint3D point = point_at(camera, {0.1 * i, -0.2, 5.0}, 3, 30.0);
     const Eigen::Vector3d ray = camera.unproject(point.query_point).value();
     const Eigen::Vector3d along = ray.cross(Eigen::Vector3d::UnitY()).normalized();
-    point.reference_centers = {0.5 * along + 2 * ray, 1.0 * along, 1.5 * along - ray};
+    point.references.clear();
+    for (const Eigen::Vector3d& center : {Eigen::Vector3d(0.5 * along + 2 * ray), Eigen::Vector3d(1.0 * along),
+                                          Eigen::Vector3d(1.5 * along - ray)}) {
+      point.references.push_back(static_cast<int>(references.size()));
+      references.push_back({&camera, Rigid3d::from_center(Eigen::Matrix3d::Identity(), center)});
+    }
     points.push_back(point);
   }
-  const TrackAgreement agreement = track_agreement(camera, Rigid3d(), points, 4.0, 2.0);
+  const TrackAgreement agreement = track_agreement(camera, Rigid3d(), points, 4.0, references, 2.0);
   EXPECT_EQ(agreement.points, 10);
   EXPECT_EQ(agreement.agreeing, 6);
   EXPECT_EQ(agreement.constraining_points, 6);
@@ -88,7 +97,7 @@ TEST(TrackCheck, PointsWhoseReferencesShareOneEpipolarPlaneWithTheQueryRayAreNot
   check.min_tracks = 6;
   check.min_agreement = 0.7;
   EXPECT_TRUE(passes_track_check(agreement, check));
-  EXPECT_FALSE(passes_track_check(track_agreement(camera, Rigid3d(), points, 4.0, 0.0), check));
+  EXPECT_FALSE(passes_track_check(track_agreement(camera, Rigid3d(), points, 4.0), check));
 }
 
 TEST(TrackCheck, NeedsEnoughPointsAndEnoughOfThemAgreeing) {
