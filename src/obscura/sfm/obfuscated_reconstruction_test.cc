@@ -91,7 +91,9 @@ TEST_F(ObfuscatedReconstructionTest, SegmentBordersReconstructFromObscuraMatches
   options.colmap.single_camera = true;
   options.colmap.camera_params = "1379.74,1382.08,760.595,503.655";
   options.colmap.fix_intrinsics = true;
-  options.colmap.threads = 2;
+  // One thread: COLMAP's seed is fixed, but its threads' order is not; with two, a loaded
+  // machine once gave a median rotation error of 2.11 deg against the bound of 2.
+  options.colmap.threads = 1;
   options.workspace = dir / "work";
   options.models_dir = testing::shared_models_dir();
   options.jobs = 2;
