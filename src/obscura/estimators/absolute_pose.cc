@@ -33,7 +33,7 @@ class AbsolutePoseProblem {
         loss_(max_error),
         ordered_(ordered) {}
 
-  int sample_size() const { return 3; }
+  int sample_size() const { return kP3PSampleSize; }
   int num_data() const { return static_cast<int>(points_.size()); }
   bool ordered_by_score() const { return ordered_; }
 

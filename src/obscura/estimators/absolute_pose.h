@@ -10,6 +10,9 @@
 
 namespace obscura {
 
+// Correspondences in P3P's minimal sample.
+constexpr int kP3PSampleSize = 3;
+
 struct AbsolutePoseOptions {
   // ransac.max_error is the reprojection error in pixels of `camera`.
   RansacOptions ransac;

@@ -123,7 +123,9 @@ struct LocalizeOptions {
   double max_epipolar_error_px = 2.0;      // E5+1 and re-ranking: Sampson error
   double max_reprojection_error_px = 4.0;  // LT and the track check: reprojection error
   TrackTriangulationOptions triangulation;
-  int min_inliers = 12;  // fewer: "not localized"
+  // Fewer: "not localized". LT with guided.lt_tracks keeps a pose with fewer (but more than
+  // chance explains, chance_inliers.h) when the completed tracks' pose passes the track check.
+  int min_inliers = 12;
   // How E5+1's samples fix the scale of the query's translation (semi_generalized_pose.h).
   QueryScale e5p1_scale = QueryScale::kConsensus;
   // Seed and iterations of every pose RANSAC; each stage sets max_error to its threshold

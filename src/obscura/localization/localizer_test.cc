@@ -270,6 +270,44 @@ TEST_F(LocalizerTest, LtKeepsThePoseOfTracksCompletedAlongItsEpipolarLinesWhenMo
   EXPECT_TRUE(localizer("original").localize(query("0004.jpg"), automatic).tracks_from_guided_matching);
 }
 
+// On wide baselines few of LT's raw matches are right: a pose with fewer than min_inliers
+// inliers (but more than chance gives) is answered when the tracks completed along its
+// epipolar lines give a pose that passes the track check, and not otherwise.
+TEST_F(LocalizerTest, LtAnswersAPoseWithTooFewInliersOnlyWhereItsCompletedTracksSupportIt) {
+  const Localizer segment = localizer("segment");
+  LocalizeOptions options;
+  options.solver = PoseSolver::kLocalTriangulation;
+  options.guided.lt_tracks = true;
+  const LocalizationResult plain = segment.localize(query("0002.jpg"), options);
+  ASSERT_TRUE(plain.localized) << plain.reason;
+  ASSERT_TRUE(plain.tracks_from_guided_matching);
+  // At the end of the map's path, the completed tracks support the pose with more points
+  // than LT's own inliers.
+  ASSERT_GT(plain.num_tracks_agreeing, plain.num_inliers);
+
+  options.min_inliers = plain.num_inliers + 1;
+  const LocalizationResult few = segment.localize(query("0002.jpg"), options);
+  ASSERT_TRUE(few.localized) << few.reason;
+  EXPECT_EQ(few.num_inliers, plain.num_inliers);
+  EXPECT_TRUE(few.tracks_from_guided_matching);
+  EXPECT_LT(center_distance(few.cam_from_world, truth_), 0.05);
+  EXPECT_LT(rotation_distance_deg(few.cam_from_world, truth_), 0.5);
+
+  options.guided.lt_tracks = false;
+  const LocalizationResult uncompleted = segment.localize(query("0002.jpg"), options);
+  EXPECT_FALSE(uncompleted.localized);
+  EXPECT_NE(uncompleted.reason.find("too few inliers"), std::string::npos) << uncompleted.reason;
+
+  options.guided.lt_tracks = true;
+  options.track_check.min_tracks = 1000000;
+  const LocalizationResult unsupported = segment.localize(query("0002.jpg"), options);
+  EXPECT_FALSE(unsupported.localized);
+  EXPECT_NE(unsupported.reason.find("too few inliers"), std::string::npos) << unsupported.reason;
+  EXPECT_NE(unsupported.reason.find("found no pose that passes the track check"), std::string::npos)
+      << unsupported.reason;
+  EXPECT_EQ(unsupported.confidence, 0.0);
+}
+
 // The default e5p1+lt: a query whose E5+1 pose fails (here: an epipolar threshold no
 // match meets) is localized by LT when LT's pose passes the same track check, and the
 // result says which solver gave it; `e5p1` alone keeps E5+1's answer.

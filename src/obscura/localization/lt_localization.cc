@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include "obscura/estimators/absolute_pose.h"
+#include "obscura/estimators/chance_inliers.h"
 #include "obscura/localization/track_check.h"
 
 namespace obscura {
-
 std::vector<PosedReference> posed_references(const LoadedMap& map, const std::vector<Candidate>& candidates) {
   std::vector<PosedReference> posed;
   for (const Candidate& candidate : candidates) {
@@ -105,30 +105,42 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
   const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
   pose.num_inliers = estimate.num_inliers;
   pose.ransac = estimate.statistics;
-  if (estimate.success && !estimate.inliers.empty()) {
-    for (size_t p = 0; p < points.size(); ++p) {
-      if (!estimate.inliers[0][p]) continue;
-      for (size_t r = 0; r < points[p].references.size(); ++r) {
-        pose.inlier_matches[points[p].references[r]].emplace_back(points[p].query_point,
-                                                                  points[p].reference_points[r]);
-      }
+  pose.reason = estimate.failure_reason;
+  const bool completes = options.guided.lt_tracks.value_or(map.scheme.method != "original");
+  // RANSAC's best pose with fewer than min_inliers inliers is kept as a hypothesis for the
+  // completion when chance does not explain its inliers; the completion answers it only
+  // with a pose that the points three references agree on support. On wide baselines few
+  // raw matches are right, but along the right pose's epipolar lines many more are found.
+  const bool hypothesis =
+      estimate.success ||
+      (completes && !estimate.inliers.empty() &&
+       estimate.num_inliers >= fewest_inliers_beyond_chance(
+                                   static_cast<int>(points.size()), kP3PSampleSize,
+                                   reprojection_inlier_probability(options.max_reprojection_error_px,
+                                                                   query_camera.width, query_camera.height)));
+  if (!hypothesis) return pose;
+  for (size_t p = 0; p < points.size(); ++p) {
+    if (!estimate.inliers[0][p]) continue;
+    for (size_t r = 0; r < points[p].references.size(); ++r) {
+      pose.inlier_matches[points[p].references[r]].emplace_back(points[p].query_point, points[p].reference_points[r]);
     }
   }
-  pose.localized = estimate.success;
-  pose.reason = estimate.success ? "" : estimate.failure_reason;
   pose.cam_from_world = estimate.cam_from_world;
-  if (estimate.success) {
-    // LT's own inliers agree with its pose by construction; the points three references
-    // agree on test it as E5+1's track check tests E5+1's.
-    const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world,
-                                                     points_seen_by_three_references(points),
-                                                     options.max_reprojection_error_px);
-    pose.num_tracks_checked = agreement.points;
-    pose.num_tracks_agreeing = agreement.agreeing;
-    pose.tracks_pass_check = passes_track_check(agreement, options.track_check);
-    if (options.guided.lt_tracks.value_or(map.scheme.method != "original")) {
-      complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, posed, options, &pose);
-    }
+  // LT's own inliers agree with its pose by construction; the points three references
+  // agree on test it as E5+1's track check tests E5+1's.
+  const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world,
+                                                   points_seen_by_three_references(points),
+                                                   options.max_reprojection_error_px);
+  pose.num_tracks_checked = agreement.points;
+  pose.num_tracks_agreeing = agreement.agreeing;
+  pose.tracks_pass_check = estimate.success && passes_track_check(agreement, options.track_check);
+  if (completes) complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, posed, options, &pose);
+  pose.localized = estimate.success || pose.tracks_from_guided_matching;
+  if (pose.localized) {
+    pose.reason.clear();
+  } else {
+    pose.reason += "; matching again along that pose's epipolar lines found no pose that passes the track check";
+    pose.inlier_matches.assign(candidates.size(), {});
   }
   return pose;
 }

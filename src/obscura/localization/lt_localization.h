@@ -20,6 +20,8 @@ namespace obscura {
 // maps), the query is then matched again along that pose's epipolar lines in every
 // reference, and the pose from the points three references agree on replaces it when it
 // passes the track check with more agreeing points (tracks_from_guided_matching says so).
+// There, a pose with fewer than options.min_inliers inliers, but more than chance gives
+// (fewest_inliers_beyond_chance), is answered only when that replacement happens.
 PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
                            const std::vector<Candidate>& candidates, const LocalizeOptions& options);
 
