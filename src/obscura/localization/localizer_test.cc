@@ -53,6 +53,14 @@ class LocalizerTest : public ::testing::Test {
     return query;
   }
 
+  // LT alone, with or without its track completion.
+  static LocalizeOptions lt_options(bool complete_tracks) {
+    LocalizeOptions options;
+    options.solver = PoseSolver::kLocalTriangulation;
+    options.guided.lt_tracks = complete_tracks;
+    return options;
+  }
+
   Localizer localizer(const std::string& method) const {
     return Localizer(dir_ / (method + ".obscura"), {testing::shared_models_dir(), std::nullopt});
   }
@@ -236,9 +244,7 @@ TEST_F(LocalizerTest, E5p1TracksCompletedByGuidedMatchingRescueAPoseWithTooFewIn
 // it, and LT's own pose stays when the completed tracks do not pass the track check.
 TEST_F(LocalizerTest, LtKeepsThePoseOfTracksCompletedAlongItsEpipolarLinesWhenMorePointsAgree) {
   const Localizer segment = localizer("segment");
-  LocalizeOptions options;
-  options.solver = PoseSolver::kLocalTriangulation;
-  options.guided.lt_tracks = false;
+  LocalizeOptions options = lt_options(false);
   const LocalizationResult plain = segment.localize(query("0004.jpg"), options);
   ASSERT_TRUE(plain.localized) << plain.reason;
   EXPECT_FALSE(plain.tracks_from_guided_matching);
@@ -275,9 +281,7 @@ TEST_F(LocalizerTest, LtKeepsThePoseOfTracksCompletedAlongItsEpipolarLinesWhenMo
 // epipolar lines give a pose that passes the track check, and not otherwise.
 TEST_F(LocalizerTest, LtAnswersAPoseWithTooFewInliersOnlyWhereItsCompletedTracksSupportIt) {
   const Localizer segment = localizer("segment");
-  LocalizeOptions options;
-  options.solver = PoseSolver::kLocalTriangulation;
-  options.guided.lt_tracks = true;
+  LocalizeOptions options = lt_options(true);
   const LocalizationResult plain = segment.localize(query("0002.jpg"), options);
   ASSERT_TRUE(plain.localized) << plain.reason;
   ASSERT_TRUE(plain.tracks_from_guided_matching);
