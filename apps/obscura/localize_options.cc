@@ -76,7 +76,11 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
       ->capture_default_str();
   command->add_option("--min-triangulation-angle", o.triangulation.gates.min_angle_deg, "LT: smallest ray angle (deg)")
       ->capture_default_str();
-  command->add_option("--min-inliers", o.min_inliers, "Fewer inliers: not localized (LT on obfuscated maps: unless its pose, with more inliers than chance gives, is supported by the tracks completed along its epipolar lines)")->capture_default_str();
+  command
+      ->add_option("--min-inliers", o.min_inliers,
+                   "Fewer inliers: not localized (LT on obfuscated maps: unless its pose, with more inliers than "
+                   "chance gives, is supported by the tracks completed along its epipolar lines)")
+      ->capture_default_str();
   command->add_option("--e5p1-min-track-agreement", o.track_check.min_agreement,
                       "E5+1: reject the pose when fewer than this share of the query points triangulated from the "
                       "references reproject within --max-reprojection-error (0: no check)")
