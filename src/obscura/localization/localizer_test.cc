@@ -312,6 +312,20 @@ TEST_F(LocalizerTest, LtAnswersAPoseWithTooFewInliersOnlyWhereItsCompletedTracks
   EXPECT_EQ(unsupported.confidence, 0.0);
 }
 
+// With 200 matches per pair, LT's own pose of 0004 is far enough off that the pose of the
+// tracks completed along its lines does not win; a second round, along the lines of that
+// pose, completes tracks whose pose does.
+TEST_F(LocalizerTest, LtCompletesTracksAgainAlongTheLinesOfAFirstCompletedPoseThatDidNotWin) {
+  LocalizeOptions options = lt_options(true);
+  options.matching.matches_per_pair = 200;
+  const LocalizationResult result = localizer("segment").localize(query("0004.jpg"), options);
+  ASSERT_TRUE(result.localized) << result.reason;
+  EXPECT_TRUE(result.tracks_from_guided_matching);
+  EXPECT_GE(result.num_tracks_agreeing, 0.5 * result.num_tracks_checked);
+  EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
+  EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
+}
+
 // The default e5p1+lt: a query whose E5+1 pose fails (here: an epipolar threshold no
 // match meets) is localized by LT when LT's pose passes the same track check, and the
 // result says which solver gave it; `e5p1` alone keeps E5+1's answer.

@@ -54,27 +54,37 @@ namespace {
 // again along the epipolar lines of its pose finds the query's true partners among
 // look-alikes, and points three references agree on do not depend on that pose
 // (guided_tracks.h): P3P on them gives a pose that competes with LT's by its support.
+// When that pose does not win, a second round matches along its lines, as E5+1's
+// completion does: it no longer rests on LT's noisy points, so where LT's pose was too
+// far off for the true partners to fall in the band, its lines may be near enough.
 void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& query_camera, const Features& query,
                                           const std::vector<Candidate>& candidates,
                                           const std::vector<PosedReference>& posed, const LocalizeOptions& options,
                                           PoseHypothesis* pose) {
-  const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
-      query, query_camera, pose->cam_from_world, guided_references(map, candidates), options.guided.matching,
-      options.matching.matches_per_pair, options.threads);
-  const std::vector<QueryPoint3D> points =
-      points_seen_by_three_references(triangulate_observations(guided, posed, options.triangulation));
-  if (static_cast<int>(points.size()) < options.track_check.min_tracks) return;
-  const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
-  if (!estimate.success) return;
-  const TrackAgreement agreement =
-      track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px, posed,
-                      options.track_check.min_epipolar_plane_angle_deg);
-  if (!passes_track_check(agreement, options.track_check) || agreement.agreeing <= pose->num_tracks_agreeing) return;
-  pose->cam_from_world = estimate.cam_from_world;
-  pose->num_tracks_checked = agreement.points;
-  pose->num_tracks_agreeing = agreement.agreeing;
-  pose->tracks_pass_check = true;
-  pose->tracks_from_guided_matching = true;
+  const std::vector<GuidedReference> references = guided_references(map, candidates);
+  Rigid3d guide = pose->cam_from_world;
+  for (int round = 0; round < 2; ++round) {
+    const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
+        query, query_camera, guide, references, options.guided.matching, options.matching.matches_per_pair,
+        options.threads);
+    const std::vector<QueryPoint3D> points =
+        points_seen_by_three_references(triangulate_observations(guided, posed, options.triangulation));
+    if (static_cast<int>(points.size()) < options.track_check.min_tracks) return;
+    const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
+    if (!estimate.success) return;
+    const TrackAgreement agreement =
+        track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px, posed,
+                        options.track_check.min_epipolar_plane_angle_deg);
+    if (passes_track_check(agreement, options.track_check) && agreement.agreeing > pose->num_tracks_agreeing) {
+      pose->cam_from_world = estimate.cam_from_world;
+      pose->num_tracks_checked = agreement.points;
+      pose->num_tracks_agreeing = agreement.agreeing;
+      pose->tracks_pass_check = true;
+      pose->tracks_from_guided_matching = true;
+      return;
+    }
+    guide = estimate.cam_from_world;
+  }
 }
 
 }  // namespace

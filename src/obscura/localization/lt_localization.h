@@ -19,7 +19,8 @@ namespace obscura {
 // correspondences by P3P LO-RANSAC. With options.guided.lt_tracks (unset: for obfuscated
 // maps), the query is then matched again along that pose's epipolar lines in every
 // reference, and the pose from the points three references agree on replaces it when it
-// passes the track check with more agreeing points (tracks_from_guided_matching says so).
+// passes the track check with more agreeing points (tracks_from_guided_matching says so);
+// when it does not, once more along the lines of the pose those points gave.
 // There, a pose with fewer than options.min_inliers inliers, but more than chance gives
 // (fewest_inliers_beyond_chance), is answered only when that replacement happens.
 PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
