@@ -7,6 +7,7 @@
 #include "obscura/localization/track_check.h"
 
 namespace obscura {
+
 std::vector<PosedReference> posed_references(const LoadedMap& map, const std::vector<Candidate>& candidates) {
   std::vector<PosedReference> posed;
   for (const Candidate& candidate : candidates) {
@@ -87,6 +88,15 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
   }
 }
 
+// Whether RANSAC's best pose has more inliers among `num_points` than chance explains
+// (chance_inliers.h), success or not.
+bool inliers_beyond_chance(const PoseEstimate& estimate, size_t num_points, const Camera& camera,
+                           double max_error_px) {
+  if (estimate.inliers.empty()) return false;  // RANSAC found no pose at all
+  const double chance = reprojection_inlier_probability(max_error_px, camera.width, camera.height);
+  return estimate.num_inliers >= fewest_inliers_beyond_chance(static_cast<int>(num_points), kP3PSampleSize, chance);
+}
+
 }  // namespace
 
 PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
@@ -121,13 +131,8 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
   // completion when chance does not explain its inliers; the completion answers it only
   // with a pose that the points three references agree on support. On wide baselines few
   // raw matches are right, but along the right pose's epipolar lines many more are found.
-  const bool hypothesis =
-      estimate.success ||
-      (completes && !estimate.inliers.empty() &&
-       estimate.num_inliers >= fewest_inliers_beyond_chance(
-                                   static_cast<int>(points.size()), kP3PSampleSize,
-                                   reprojection_inlier_probability(options.max_reprojection_error_px,
-                                                                   query_camera.width, query_camera.height)));
+  const bool hypothesis = estimate.success || (completes && inliers_beyond_chance(estimate, points.size(), query_camera,
+                                                                                 options.max_reprojection_error_px));
   if (!hypothesis) return pose;
   for (size_t p = 0; p < points.size(); ++p) {
     if (!estimate.inliers[0][p]) continue;
