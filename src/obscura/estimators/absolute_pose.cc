@@ -9,6 +9,7 @@
 #include "obscura/estimators/match_order.h"
 #include "obscura/estimators/pose_refinement.h"
 #include "obscura/solvers/p3p.h"
+#include "obscura/solvers/translation_2pt.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
@@ -24,25 +25,34 @@ class AbsolutePoseProblem {
   };
 
   AbsolutePoseProblem(std::vector<Eigen::Vector2d> normalized, std::vector<Eigen::Vector3d> points, double fx, double fy,
-                      double max_error, bool ordered)
+                      double max_error, bool ordered, std::optional<Eigen::Matrix3d> known_rotation)
       : normalized_(std::move(normalized)),
         points_(std::move(points)),
         fx_(fx),
         fy_(fy),
         threshold2_(max_error * max_error),
         loss_(max_error),
-        ordered_(ordered) {}
+        ordered_(ordered),
+        known_rotation_(std::move(known_rotation)) {}
 
-  int sample_size() const { return kP3PSampleSize; }
+  int sample_size() const { return known_rotation_ ? kKnownRotationSampleSize : kP3PSampleSize; }
   int num_data() const { return static_cast<int>(points_.size()); }
   bool ordered_by_score() const { return ordered_; }
 
   bool draw_sample(RansacSampler& sampler, Sample* sample) {
-    sampler.draw(num_data(), 3, sample->indices);
+    sampler.draw(num_data(), sample_size(), sample->indices);
     return true;
   }
 
   void generate(const Sample& sample, std::vector<Model>* models) const {
+    if (known_rotation_) {
+      const std::array<Eigen::Vector3d, 2> bearings = {normalized_[sample.indices[0]].homogeneous(),
+                                                       normalized_[sample.indices[1]].homogeneous()};
+      const std::array<Eigen::Vector3d, 2> points = {points_[sample.indices[0]], points_[sample.indices[1]]};
+      Eigen::Vector3d t;
+      if (translation_2pt(*known_rotation_, bearings, points, &t)) models->push_back(PoseMatrix(*known_rotation_, t));
+      return;
+    }
     std::array<Eigen::Vector3d, 3> bearings, points;
     for (int i = 0; i < 3; ++i) {
       bearings[i] = normalized_[sample.indices[i]].homogeneous().normalized();
@@ -118,6 +128,7 @@ class AbsolutePoseProblem {
   double fx_, fy_, threshold2_;
   CauchyLoss loss_;
   bool ordered_;
+  std::optional<Eigen::Matrix3d> known_rotation_;
 };
 
 PoseEstimate failure(std::string reason) {
@@ -131,6 +142,11 @@ PoseEstimate failure(std::string reason) {
 void AbsolutePoseOptions::check() const {
   ransac.check();
   if (min_inliers < 3) fail("absolute pose min_inliers: expected >= 3, got {}", min_inliers);
+  if (known_rotation && !(known_rotation->allFinite() &&
+                          (known_rotation->transpose() * *known_rotation - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+                          known_rotation->determinant() > 0)) {
+    fail("absolute pose known_rotation: expected a rotation matrix (R^T R = I, det R = 1)");
+  }
 }
 
 PoseEstimate estimate_absolute_pose(const Camera& camera, const std::vector<Eigen::Vector2d>& points2D,
@@ -176,7 +192,7 @@ PoseEstimate estimate_absolute_pose(const Camera& camera, const std::vector<Eige
   if (normalized.size() < 3) return failure("too few matches: fewer than 3 points can be undistorted");
 
   AbsolutePoseProblem problem(std::move(normalized), std::move(points), camera.focal_x(), camera.focal_y(),
-                              options.ransac.max_error, !scores.empty());
+                              options.ransac.max_error, !scores.empty(), options.known_rotation);
   const RansacResult<PoseMatrix> ransac = run_lo_ransac(problem, options.ransac);
   PoseEstimate estimate;
   estimate.statistics = ransac.statistics;

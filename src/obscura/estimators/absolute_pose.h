@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -10,14 +11,20 @@
 
 namespace obscura {
 
-// Correspondences in P3P's minimal sample.
+// Correspondences in P3P's minimal sample, and in translation_2pt's (rotation known).
 constexpr int kP3PSampleSize = 3;
+constexpr int kKnownRotationSampleSize = 2;
 
 struct AbsolutePoseOptions {
   // ransac.max_error is the reprojection error in pixels of `camera`.
   RansacOptions ransac;
   // Fewer inliers than this is a failure ("too few inliers").
   int min_inliers = 6;
+  // A world-to-camera rotation known well enough to sample with: then each sample is two
+  // correspondences solved for the translation alone (translation_2pt), which is all
+  // correct far more often than P3P's three where few correspondences are; the
+  // refinement still adjusts all six degrees of freedom.
+  std::optional<Eigen::Matrix3d> known_rotation;
 
   void check() const;
 };

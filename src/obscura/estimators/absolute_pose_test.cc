@@ -1,5 +1,6 @@
 #include "obscura/estimators/absolute_pose.h"
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "obscura/estimators/synthetic_scene_test_util.h"
@@ -68,6 +69,47 @@ TEST(AbsolutePose, NoiseAndSeventyPercentOutliersStayWithin5cmAnd05Degrees) {
       }
       EXPECT_GE(recovered, 0.95 * true_inliers) << "outliers " << outliers;
     }
+  }
+}
+
+// Where few correspondences are right, two-point samples for the translation are all
+// correct far more often than P3P's three (here 1 in 100 against 1 in 1,000): with the
+// same 600 samples, P3P finds the pose about half the time, a known rotation nearly
+// always. The refinement still moves the rotation, which was given 0.2 deg off.
+TEST(AbsolutePose, AKnownRotationFindsThePoseAtNinetyPercentOutliersWhereP3POftenDoesNot) {
+  Random random(5);
+  int p3p_found = 0, known_rotation_found = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const testing::SyntheticScene scene = make_scene(random, 1, 800);
+    const Correspondences c = make_correspondences(random, scene, 1.0, 0.9);
+    AbsolutePoseOptions options;
+    options.ransac.seed = trial;
+    options.ransac.max_iterations = 600;
+    const auto found = [&](const PoseEstimate& estimate) {
+      return estimate.success && center_distance(estimate.cam_from_world, scene.query_from_world.to_rigid()) < 0.1 &&
+             rotation_distance_deg(estimate.cam_from_world, scene.query_from_world.to_rigid()) < 0.5;
+    };
+    p3p_found += found(estimate_absolute_pose(scene.camera, c.points2D, c.points3D, options));
+    const Eigen::Matrix3d off =
+        Eigen::AngleAxisd(0.2 * M_PI / 180, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
+    options.known_rotation = off * scene.query_from_world.R;
+    const PoseEstimate estimate = estimate_absolute_pose(scene.camera, c.points2D, c.points3D, options);
+    known_rotation_found += found(estimate);
+    EXPECT_GT(rotation_distance_deg(estimate.cam_from_world, Rigid3d(*options.known_rotation, Eigen::Vector3d::Zero())),
+              1e-4);
+  }
+  EXPECT_EQ(known_rotation_found, 6);
+  EXPECT_LT(p3p_found, known_rotation_found);
+  AbsolutePoseOptions bad;
+  bad.known_rotation = 2.0 * Eigen::Matrix3d::Identity();
+  Random unused(6);
+  const testing::SyntheticScene scene = make_scene(unused, 1, 50);
+  const Correspondences c = make_correspondences(unused, scene, 0, 0);
+  try {
+    estimate_absolute_pose(scene.camera, c.points2D, c.points3D, bad);
+    ADD_FAILURE() << "a scaled identity was taken for a rotation";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("known_rotation"), std::string::npos) << error.what();
   }
 }
 

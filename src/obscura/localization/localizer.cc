@@ -1,6 +1,7 @@
 #include "obscura/localization/localizer.h"
 
 #include <algorithm>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -69,7 +70,13 @@ Solved solve(const LoadedMap& map, const Camera& camera, const Features& feature
   if (solved.pose.localized || options.solver != PoseSolver::kE5p1ThenLt) return solved;
   // LT triangulates from all matches where E5+1's tracks came from its inliers only, so it
   // can stand where E5+1's pose failed; its pose must pass the check E5+1's had to pass.
-  PoseHypothesis fallback = localize_lt(map, camera, features, usable, options);
+  // A pose E5+1 found and its check rejected (it had min_inliers inliers) often has the
+  // right rotation where its translation is wrong: on wide baselines its scale and
+  // direction of travel rest on few right matches. LT tries that rotation when its own
+  // pose fails.
+  std::optional<Eigen::Matrix3d> e5p1_rotation;
+  if (solved.pose.num_inliers >= options.min_inliers) e5p1_rotation = solved.pose.cam_from_world.rotation_matrix();
+  PoseHypothesis fallback = localize_lt(map, camera, features, usable, options, e5p1_rotation);
   if (!fallback.localized || !fallback.tracks_pass_check) {
     const std::string lt_reason =
         fallback.localized ? fmt::format("track check: {} of {} points seen by three references agree",

@@ -34,7 +34,8 @@ std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObserv
 }
 
 PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<QueryPoint3D>& points,
-                                       const LocalizeOptions& options, int min_inliers) {
+                                       const LocalizeOptions& options, int min_inliers,
+                                       const std::optional<Eigen::Matrix3d>& known_rotation) {
   std::vector<Eigen::Vector2d> points2D;
   std::vector<Eigen::Vector3d> points3D;
   std::vector<float> scores;
@@ -46,6 +47,7 @@ PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<Q
   AbsolutePoseOptions pose_options;
   pose_options.ransac = stage_ransac(options.ransac, options.max_reprojection_error_px);
   pose_options.min_inliers = min_inliers;
+  pose_options.known_rotation = known_rotation;
   return estimate_absolute_pose(camera, points2D, points3D, pose_options, scores);
 }
 
@@ -90,29 +92,20 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
 
 // Whether RANSAC's best pose has more inliers among `num_points` than chance explains
 // (chance_inliers.h), success or not.
-bool inliers_beyond_chance(const PoseEstimate& estimate, size_t num_points, const Camera& camera,
+bool inliers_beyond_chance(const PoseEstimate& estimate, size_t num_points, int sample_size, const Camera& camera,
                            double max_error_px) {
   if (estimate.inliers.empty()) return false;  // RANSAC found no pose at all
   const double chance = reprojection_inlier_probability(max_error_px, camera.width, camera.height);
-  return estimate.num_inliers >= fewest_inliers_beyond_chance(static_cast<int>(num_points), kP3PSampleSize, chance);
+  return estimate.num_inliers >= fewest_inliers_beyond_chance(static_cast<int>(num_points), sample_size, chance);
 }
 
-}  // namespace
-
-PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
-                           const std::vector<Candidate>& candidates, const LocalizeOptions& options) {
-  std::vector<QueryObservation> observations;
-  for (size_t c = 0; c < candidates.size(); ++c) {
-    const Features& reference = map.references[candidates[c].reference].features;
-    for (const Match& match : candidates[c].matches) {
-      const Keypoint& q = query.keypoints[match.query];
-      const Keypoint& r = reference.keypoints[match.reference];
-      observations.push_back({static_cast<int>(c), Eigen::Vector2d(q.x, q.y), Eigen::Vector2d(r.x, r.y), match.query,
-                              match.confidence});
-    }
-  }
-  const std::vector<PosedReference> posed = posed_references(map, candidates);
-  const std::vector<QueryPoint3D> points = triangulate_observations(observations, posed, options.triangulation);
+// LT's pose from its triangulated points (P3P, or the translation alone under
+// `known_rotation`), completed along its epipolar lines where the map's images are
+// obfuscated (options.guided.lt_tracks unset) or where asked.
+PoseHypothesis pose_from_points(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                                const std::vector<Candidate>& candidates, const std::vector<PosedReference>& posed,
+                                const std::vector<QueryPoint3D>& points, const LocalizeOptions& options,
+                                const std::optional<Eigen::Matrix3d>& known_rotation) {
   PoseHypothesis pose;
   pose.solver = PoseSolver::kLocalTriangulation;
   pose.inlier_matches.resize(candidates.size());
@@ -122,7 +115,8 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
                               points.size());
     return pose;
   }
-  const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
+  const PoseEstimate estimate =
+      estimate_pose_from_points(query_camera, points, options, options.min_inliers, known_rotation);
   pose.num_inliers = estimate.num_inliers;
   pose.ransac = estimate.statistics;
   pose.reason = estimate.failure_reason;
@@ -131,8 +125,10 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
   // completion when chance does not explain its inliers; the completion answers it only
   // with a pose that the points three references agree on support. On wide baselines few
   // raw matches are right, but along the right pose's epipolar lines many more are found.
-  const bool hypothesis = estimate.success || (completes && inliers_beyond_chance(estimate, points.size(), query_camera,
-                                                                                 options.max_reprojection_error_px));
+  const int sample_size = known_rotation ? kKnownRotationSampleSize : kP3PSampleSize;
+  const bool hypothesis =
+      estimate.success || (completes && inliers_beyond_chance(estimate, points.size(), sample_size, query_camera,
+                                                              options.max_reprojection_error_px));
   if (!hypothesis) return pose;
   for (size_t p = 0; p < points.size(); ++p) {
     if (!estimate.inliers[0][p]) continue;
@@ -158,6 +154,30 @@ PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, con
     pose.inlier_matches.assign(candidates.size(), {});
   }
   return pose;
+}
+
+}  // namespace
+
+PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
+                           const std::vector<Candidate>& candidates, const LocalizeOptions& options,
+                           const std::optional<Eigen::Matrix3d>& fallback_rotation) {
+  std::vector<QueryObservation> observations;
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    const Features& reference = map.references[candidates[c].reference].features;
+    for (const Match& match : candidates[c].matches) {
+      const Keypoint& q = query.keypoints[match.query];
+      const Keypoint& r = reference.keypoints[match.reference];
+      observations.push_back({static_cast<int>(c), Eigen::Vector2d(q.x, q.y), Eigen::Vector2d(r.x, r.y), match.query,
+                              match.confidence});
+    }
+  }
+  const std::vector<PosedReference> posed = posed_references(map, candidates);
+  const std::vector<QueryPoint3D> points = triangulate_observations(observations, posed, options.triangulation);
+  PoseHypothesis pose = pose_from_points(map, query_camera, query, candidates, posed, points, options, std::nullopt);
+  if (!fallback_rotation || (pose.localized && pose.tracks_pass_check)) return pose;
+  PoseHypothesis seeded =
+      pose_from_points(map, query_camera, query, candidates, posed, points, options, fallback_rotation);
+  return seeded.localized && seeded.tracks_pass_check ? seeded : pose;
 }
 
 }  // namespace obscura

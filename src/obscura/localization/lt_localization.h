@@ -1,6 +1,9 @@
 #pragma once
 
+#include <optional>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "obscura/estimators/pose_estimate.h"
 #include "obscura/features/features.h"
@@ -23,8 +26,14 @@ namespace obscura {
 // when it does not, once more along the lines of the pose those points gave.
 // There, a pose with fewer than options.min_inliers inliers, but more than chance gives
 // (fewest_inliers_beyond_chance), is answered only when that replacement happens.
+// With `fallback_rotation` (the query's world-to-camera rotation from another estimate,
+// E5+1's), a pose that is not localized or fails the track check is estimated once more
+// from the same points with that rotation given: RANSAC then samples two points for the
+// translation alone (AbsolutePoseOptions::known_rotation), and the completion must confirm
+// the result as before. That pose is answered when it passes the track check.
 PoseHypothesis localize_lt(const LoadedMap& map, const Camera& query_camera, const Features& query,
-                           const std::vector<Candidate>& candidates, const LocalizeOptions& options);
+                           const std::vector<Candidate>& candidates, const LocalizeOptions& options,
+                           const std::optional<Eigen::Matrix3d>& fallback_rotation = std::nullopt);
 
 // The candidates' references with their known poses, in the candidates' order.
 std::vector<PosedReference> posed_references(const LoadedMap& map, const std::vector<Candidate>& candidates);
@@ -41,6 +50,7 @@ std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObserv
 // reprojection threshold and RANSAC settings; the points' confidences order the PROSAC
 // sampling.
 PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<QueryPoint3D>& points,
-                                       const LocalizeOptions& options, int min_inliers);
+                                       const LocalizeOptions& options, int min_inliers,
+                                       const std::optional<Eigen::Matrix3d>& known_rotation = std::nullopt);
 
 }  // namespace obscura
