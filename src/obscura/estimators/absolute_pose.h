@@ -29,7 +29,8 @@ struct AbsolutePoseOptions {
   void check() const;
 };
 
-// Camera pose from 2D-3D correspondences: P3P (Lambda Twist) in LO-RANSAC, scored by
+// Camera pose from 2D-3D correspondences: P3P (Lambda Twist), or translation_2pt under
+// options.known_rotation, in LO-RANSAC, scored by
 // reprojection error in pixels (MSAC), every new best model and the result refined by
 // Levenberg-Marquardt with a Cauchy loss (scale = max_error) on its inliers.
 // points2D are pixels in COLMAP's convention; distortion is removed first, so errors are
