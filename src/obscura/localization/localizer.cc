@@ -75,7 +75,9 @@ Solved solve(const LoadedMap& map, const Camera& camera, const Features& feature
   // direction of travel rest on few right matches. LT tries that rotation when its own
   // pose fails.
   std::optional<Eigen::Matrix3d> e5p1_rotation;
-  if (solved.pose.num_inliers >= options.min_inliers) e5p1_rotation = solved.pose.cam_from_world.rotation_matrix();
+  if (solved.pose.num_inliers >= options.min_inliers && solved.pose.cam_from_world.rotation.coeffs().allFinite()) {
+    e5p1_rotation = solved.pose.cam_from_world.rotation.normalized().toRotationMatrix();
+  }
   PoseHypothesis fallback = localize_lt(map, camera, features, usable, options, e5p1_rotation);
   if (!fallback.localized || !fallback.tracks_pass_check) {
     const std::string lt_reason =
