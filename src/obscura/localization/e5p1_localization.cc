@@ -128,15 +128,8 @@ PoseHypothesis check_with_guided_tracks(const LoadedMap& map, const Camera& quer
   TrackChecked checked{base};
   Rigid3d guide = e5p1.pose.cam_from_world;
   for (int round = 0; round < 2; ++round) {
-    std::vector<QueryObservation> completed = e5p1.inlier_observations;
-    const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
-        query, query_camera, guide, references, options.guided.matching, options.matching.matches_per_pair,
-        options.threads);
-    completed.insert(completed.end(), guided.begin(), guided.end());
-    // A wrong guided match on the lines still triangulates from two references, so
-    // only points three references agree on are checked.
     const std::vector<QueryPoint3D> points =
-        points_seen_by_three_references(triangulate_observations(completed, posed, options.triangulation));
+        complete_tracks(query, query_camera, guide, references, posed, options, e5p1.inlier_observations);
     checked = check_with_tracks(query_camera, points, posed, /*tracks_completed=*/true, base, options);
     if (checked.accepted || !checked.refined) break;
     guide = checked.pose.cam_from_world;

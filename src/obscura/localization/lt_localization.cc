@@ -33,6 +33,17 @@ std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObserv
                                   options.gates);
 }
 
+std::vector<QueryPoint3D> complete_tracks(const Features& query, const Camera& query_camera, const Rigid3d& guide,
+                                          const std::vector<GuidedReference>& references,
+                                          const std::vector<PosedReference>& posed, const LocalizeOptions& options,
+                                          std::vector<QueryObservation> observations) {
+  const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
+      query, query_camera, guide, references, options.guided.matching, options.matching.matches_per_pair,
+      options.threads);
+  observations.insert(observations.end(), guided.begin(), guided.end());
+  return points_seen_by_three_references(triangulate_observations(observations, posed, options.triangulation));
+}
+
 PoseEstimate estimate_pose_from_points(const Camera& camera, const std::vector<QueryPoint3D>& points,
                                        const LocalizeOptions& options, int min_inliers,
                                        const std::optional<Eigen::Matrix3d>& known_rotation) {
@@ -67,11 +78,7 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
   const std::vector<GuidedReference> references = guided_references(map, candidates);
   Rigid3d guide = pose->cam_from_world;
   for (int round = 0; round < 2; ++round) {
-    const std::vector<QueryObservation> guided = match_tracks_along_epipolar_lines(
-        query, query_camera, guide, references, options.guided.matching, options.matching.matches_per_pair,
-        options.threads);
-    const std::vector<QueryPoint3D> points =
-        points_seen_by_three_references(triangulate_observations(guided, posed, options.triangulation));
+    const std::vector<QueryPoint3D> points = complete_tracks(query, query_camera, guide, references, posed, options);
     if (static_cast<int>(points.size()) < options.track_check.min_tracks) return;
     const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
     if (!estimate.success) return;

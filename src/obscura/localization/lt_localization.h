@@ -46,6 +46,15 @@ std::vector<QueryPoint3D> triangulate_observations(const std::vector<QueryObserv
                                                    const std::vector<PosedReference>& references,
                                                    const TrackTriangulationOptions& options);
 
+// One round of track completion: `observations` and the query's matches again along the
+// epipolar lines `guide` predicts in every reference (match_tracks_along_epipolar_lines),
+// triangulated, and of those the points three references agree on (a wrong guided match
+// still triangulates from two).
+std::vector<QueryPoint3D> complete_tracks(const Features& query, const Camera& query_camera, const Rigid3d& guide,
+                                          const std::vector<GuidedReference>& references,
+                                          const std::vector<PosedReference>& posed, const LocalizeOptions& options,
+                                          std::vector<QueryObservation> observations = {});
+
 // P3P LO-RANSAC on query points triangulated from the references, with the localizer's
 // reprojection threshold and RANSAC settings; the points' confidences order the PROSAC
 // sampling.
