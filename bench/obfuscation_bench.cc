@@ -73,6 +73,9 @@ OBFUSCATION_BENCHMARK(BM_Obfuscation_Pixelize20, "pixelize(factor=20)");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_Canny, "canny");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_SegmentCoarseBorders, "segment(granularity=coarse,render=borders)");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_SegmentFineBorders, "segment(granularity=fine,render=borders)");
+// The cost of placing the borders on the input's own gradient: the same without it.
+OBFUSCATION_BENCHMARK(BM_Obfuscation_SegmentFineBordersOnWorkingGrid,
+                      "segment(granularity=fine,render=borders,input_borders=0)");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_SegmentFineMasks, "segment(granularity=fine,render=masks)");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_SegmentFineBordersTextFilter, "segment(granularity=fine,text-filter=1)");
 OBFUSCATION_BENCHMARK(BM_Obfuscation_EdgesLdc, "edges-ldc");

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "obscura/eval/accuracy.h"
 #include "obscura/features/draw_matches.h"
 #include "obscura/features/epipolar_error.h"
 #include "obscura/features/extractor.h"
@@ -99,6 +100,7 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
 
   std::vector<MatchVerdict> verdicts;
   int consistent = 0;
+  std::vector<double> consistent_errors;  // how precise the correct matches are
   if (!args.model.empty()) {
     const ColmapModel model = read_colmap_model(args.model);
     const ColmapImage& a = find_in_model(model, args.model, args.image_a);
@@ -107,6 +109,7 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
     for (double distance : epipolar.match_distances(features_a, features_b, matches)) {
       const bool correct = distance < args.threshold;
       consistent += correct;
+      if (correct) consistent_errors.push_back(distance);
       verdicts.push_back(correct ? MatchVerdict::kCorrect : MatchVerdict::kWrong);
     }
   }
@@ -143,6 +146,7 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
       report["consistent"] = consistent;
       report["inconsistent"] = static_cast<int>(matches.size()) - consistent;
       report["consistent_fraction"] = matches.empty() ? 0.0 : static_cast<double>(consistent) / matches.size();
+      if (!consistent_errors.empty()) report["consistent_median_error_px"] = median_with_failures(consistent_errors);
     }
     std::printf("%s\n", report.dump(2).c_str());
   } else {

@@ -43,6 +43,11 @@ TEST(MatchCommand, CountsGroundTruthConsistentMatchesAsJson) {
   EXPECT_GT(report["matches"].get<int>(), 200);
   EXPECT_EQ(report["consistent"].get<int>() + report["inconsistent"].get<int>(), report["matches"].get<int>());
   EXPECT_GT(report["consistent_fraction"].get<double>(), 0.9);
+  // Correct matches of original photos under laser-scanned poses are sub-pixel precise,
+  // and none of them can be beyond the 2 px threshold that made them correct.
+  const double median_error = report["consistent_median_error_px"].get<double>();
+  EXPECT_GT(median_error, 0.0);
+  EXPECT_LT(median_error, 0.5);
   const cv::Mat image = cv::imread(out.string());
   ASSERT_FALSE(image.empty());
   EXPECT_EQ(image.cols, 2400);  // both 1536-px images side by side, scaled to the maximum width

@@ -1,6 +1,7 @@
 #include "obscura/map/loaded_map.h"
 
 #include "obscura/features/feature_cache.h"
+#include "obscura/obfuscation/obfuscator.h"
 #include "obscura/retrieval/global_descriptors.h"
 #include "obscura/util/error.h"
 
@@ -13,7 +14,7 @@ LoadedMap::LoadedMap(const std::filesystem::path& map_path, const std::filesyste
     fail("{} is an unfinished map (state '{}'); run `obscura map build` again to finish it", map_path.string(),
          map_state_name(metadata.state));
   }
-  scheme = ObfuscationScheme::from_json(metadata.obfuscation);
+  scheme = recorded_scheme(ObfuscationScheme::from_json(metadata.obfuscation));
 
   const FeatureConfig features = FeatureConfig::from_json(metadata.features);
   const bool imported = features.imported_file().has_value();

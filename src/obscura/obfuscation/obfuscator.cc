@@ -51,6 +51,16 @@ ObfuscationScheme resolve_scheme(const ObfuscationScheme& scheme) {
   return {scheme.method, method.resolve(scheme.params)};
 }
 
+ObfuscationScheme recorded_scheme(const ObfuscationScheme& recorded) {
+  ObfuscationScheme scheme = recorded;
+  for (const ParamInfo& param : find_method(recorded.method).info.params) {
+    if (!param.before_it_existed.empty() && !scheme.params.has(param.name)) {
+      scheme.params.set(param.name, param.before_it_existed);
+    }
+  }
+  return scheme;
+}
+
 bool same_obfuscation(const ObfuscationScheme& a, const ObfuscationScheme& b) {
   const ObfuscationScheme resolved_a = resolve_scheme(a);
   const ObfuscationScheme resolved_b = resolve_scheme(b);

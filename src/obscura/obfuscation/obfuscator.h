@@ -70,6 +70,9 @@ struct ParamInfo {
   // Where input data live (a label folder), not how images are obfuscated: a query's
   // maps sit elsewhere than the reference's, so same_obfuscation() ignores it.
   bool data_location = false;
+  // For a parameter added after maps were built: the value that reproduces what schemes
+  // recorded without it did (recorded_scheme()). Empty when it did not change anything.
+  std::string before_it_existed;
 };
 
 struct MethodInfo {
@@ -87,6 +90,12 @@ std::vector<MethodInfo> list_methods();
 // Validates `scheme` (method name, parameter names, values) and returns it with every
 // default written out. Cheap: loads no model and reads no file.
 ObfuscationScheme resolve_scheme(const ObfuscationScheme& scheme);
+
+// A scheme as a map recorded it, with every parameter added since then set to the value
+// that reproduces the recorded obfuscation (ParamInfo::before_it_existed), so that
+// queries against a map built by an older obscura are obfuscated as its references were.
+// Throws for an unknown method.
+ObfuscationScheme recorded_scheme(const ObfuscationScheme& recorded);
 
 // True when `a` and `b` obfuscate alike: the same method and resolved parameters, apart
 // from data locations (ParamInfo::data_location). What a server checks before matching

@@ -121,6 +121,21 @@ TEST(ObfuscationRegistry, SameObfuscationIgnoresDefaultsAndDataLocations) {
                                 {"labels", params_of({{"dir", "/a"}, {"render", "semantic"}})}));
 }
 
+TEST(ObfuscationRegistry, ARecordedSchemeKeepsTheBehaviourOfParametersAddedSince) {
+  // A segment map recorded before `input_borders` existed had its borders on the working
+  // grid; one recorded since says which it used, and that is kept.
+  const ObfuscationScheme now = resolve_scheme({"segment", Params()});
+  ASSERT_EQ(now.params.values().at("input_borders"), "1");
+  Params old_params;
+  for (const auto& [key, value] : now.params.values()) {
+    if (key != "input_borders") old_params.set(key, value);
+  }
+  EXPECT_EQ(recorded_scheme({"segment", old_params}).params.values().at("input_borders"), "0");
+  EXPECT_EQ(recorded_scheme(now), now);
+  EXPECT_EQ(recorded_scheme({"blur", Params()}), (ObfuscationScheme{"blur", Params()}));
+  EXPECT_NE(error_of([] { recorded_scheme({"no-such-method", Params()}); }).find("no-such-method"), std::string::npos);
+}
+
 TEST(ObfuscationRegistry, MissingModelFailsAtConstruction) {
   const std::string error = error_of([] { make_obfuscator({"edges-ldc", Params()}, "/nonexistent/models"); });
   EXPECT_NE(error.find("ldc_480x640.onnx not found in /nonexistent/models"), std::string::npos) << error;

@@ -20,6 +20,8 @@ namespace {
 // they are comparable with colour differences.
 constexpr double kGradientToStep = 2.5;
 
+constexpr int kFloodingLevels = 2048;
+
 struct LabImage {
   cv::Mat lab;       // CV_32FC3, smoothed CIELAB
   cv::Mat gradient;  // CV_32FC1, colour gradient magnitude (Lab units per pixel)
@@ -61,40 +63,58 @@ LabImage lab_and_gradient(const cv::Mat& bgr, double smoothing) {
   return out;
 }
 
-// Seeded flooding (Meyer's watershed without lines): from one seed per grid cell, at the
-// cell's lowest gradient, pixels are claimed in order of increasing gradient, so floods
-// meet on gradient ridges. A bucket queue over a quantised gradient keeps it linear.
-cv::Mat watershed_superpixels(const cv::Mat& gradient, int spacing, int* count) {
-  const int rows = gradient.rows;
-  const int cols = gradient.cols;
-  constexpr int kLevels = 2048;
+uint16_t flooding_level(float gradient) {
   constexpr float kQuantum = 16.0f;  // levels per Lab unit per pixel
-  std::vector<uint16_t> level(static_cast<size_t>(rows) * cols);
-  for (int y = 0; y < rows; ++y) {
+  return static_cast<uint16_t>(std::min(gradient * kQuantum, static_cast<float>(kFloodingLevels - 1)));
+}
+
+std::vector<uint16_t> flooding_levels(const cv::Mat& gradient) {
+  std::vector<uint16_t> level(gradient.total());
+  for (int y = 0; y < gradient.rows; ++y) {
     const float* g = gradient.ptr<float>(y);
-    for (int x = 0; x < cols; ++x) {
-      level[static_cast<size_t>(y) * cols + x] =
-          static_cast<uint16_t>(std::min(g[x] * kQuantum, static_cast<float>(kLevels - 1)));
+    for (int x = 0; x < gradient.cols; ++x) level[static_cast<size_t>(y) * gradient.cols + x] = flooding_level(g[x]);
+  }
+  return level;
+}
+
+// The same levels as flooding_levels(lab_and_gradient(bgr, smoothing).gradient), computed
+// in strips of rows: the full-resolution float images would be ~50 bytes per pixel, and
+// fresh allocations that large cost more in page faults than the filtering itself. Each
+// strip carries a margin wider than the Gaussian's and the Sobel kernel's reach, so its
+// inner rows see exactly the pixels they would in the whole image.
+std::vector<uint16_t> flooding_levels_by_strips(const cv::Mat& bgr, double smoothing) {
+  constexpr int kStripRows = 64;
+  const int margin = static_cast<int>(std::ceil(4 * smoothing)) + 2;
+  std::vector<uint16_t> level(bgr.total());
+  for (int y0 = 0; y0 < bgr.rows; y0 += kStripRows) {
+    const int y1 = std::min(bgr.rows, y0 + kStripRows);
+    const int top = std::max(0, y0 - margin);
+    const int bottom = std::min(bgr.rows, y1 + margin);
+    const cv::Mat gradient = lab_and_gradient(bgr.rowRange(top, bottom), smoothing).gradient;
+    for (int y = y0; y < y1; ++y) {
+      const float* g = gradient.ptr<float>(y - top);
+      for (int x = 0; x < bgr.cols; ++x) level[static_cast<size_t>(y) * bgr.cols + x] = flooding_level(g[x]);
     }
   }
-  cv::Mat labels(rows, cols, CV_32S, cv::Scalar(-1));
+  return level;
+}
+
+// When a seed starts flooding: at its own gradient level (superpixel seeds, which sit at
+// their cell's lowest gradient), or at once, before any other pixel (seeds that are
+// whole regions, whose pixels may lie on a ridge).
+enum class SeedStart { at_own_level, at_once };
+
+// Seeded flooding (Meyer's watershed without lines): the `seeds`, labelled pixels, are
+// queued in the order given, and unlabelled (< 0) pixels are claimed in order of
+// increasing gradient, so floods meet on gradient ridges. A bucket queue over the
+// quantised gradient keeps it linear.
+void flood(const std::vector<uint16_t>& level, const std::vector<int>& seeds, SeedStart start, cv::Mat& labels) {
+  const int rows = labels.rows;
+  const int cols = labels.cols;
   int* label = labels.ptr<int>();
-  std::vector<std::vector<int>> buckets(kLevels);
-  int next_label = 0;
-  for (int y0 = 0; y0 < rows; y0 += spacing) {
-    for (int x0 = 0; x0 < cols; x0 += spacing) {
-      int best = -1;
-      for (int y = y0; y < std::min(rows, y0 + spacing); ++y) {
-        for (int x = x0; x < std::min(cols, x0 + spacing); ++x) {
-          const int i = y * cols + x;
-          if (best < 0 || level[i] < level[best]) best = i;
-        }
-      }
-      label[best] = next_label++;
-      buckets[level[best]].push_back(best);
-    }
-  }
-  for (int current = 0; current < kLevels; ++current) {
+  std::vector<std::vector<int>> buckets(kFloodingLevels);
+  for (const int i : seeds) buckets[start == SeedStart::at_once ? 0 : level[i]].push_back(i);
+  for (int current = 0; current < kFloodingLevels; ++current) {
     std::vector<int>& bucket = buckets[current];
     // Pushes at the current level append to this bucket while it is being read.
     for (size_t k = 0; k < bucket.size(); ++k) {
@@ -111,8 +131,85 @@ cv::Mat watershed_superpixels(const cv::Mat& gradient, int spacing, int* count) 
     }
     std::vector<int>().swap(bucket);
   }
+}
+
+// One seed per grid cell, at the cell's lowest gradient, flooded.
+cv::Mat watershed_superpixels(const cv::Mat& gradient, int spacing, int* count) {
+  const int rows = gradient.rows;
+  const int cols = gradient.cols;
+  const std::vector<uint16_t> level = flooding_levels(gradient);
+  cv::Mat labels(rows, cols, CV_32S, cv::Scalar(-1));
+  int* label = labels.ptr<int>();
+  std::vector<int> seeds;
+  int next_label = 0;
+  for (int y0 = 0; y0 < rows; y0 += spacing) {
+    for (int x0 = 0; x0 < cols; x0 += spacing) {
+      int best = -1;
+      for (int y = y0; y < std::min(rows, y0 + spacing); ++y) {
+        for (int x = x0; x < std::min(cols, x0 + spacing); ++x) {
+          const int i = y * cols + x;
+          if (best < 0 || level[i] < level[best]) best = i;
+        }
+      }
+      label[best] = next_label++;
+      seeds.push_back(best);
+    }
+  }
+  flood(level, seeds, SeedStart::at_own_level, labels);
   *count = next_label;
   return labels;
+}
+
+// Labels scaled up from the working resolution have their borders on the working grid
+// (steps of 1 / scale input pixels) and only as precise as that grid. Borders are
+// localisation features, so they are placed again on the input's own gradient: every
+// pixel within `band` of a label change is released and re-flooded from the rest, and
+// the floods meet on the input-resolution gradient ridge nearest the coarse border.
+// A segment narrower than the band keeps its innermost pixels as seeds, and seeds all
+// start at once, so that it is not lost to the floods around it.
+void place_borders_at_input_resolution(const cv::Mat& bgr, double smoothing, int band, cv::Mat& labels) {
+  const int rows = labels.rows;
+  const int cols = labels.cols;
+  cv::Mat interior(rows, cols, CV_8U, cv::Scalar(255));
+  for (int y = 0; y < rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const int* below = y + 1 < rows ? labels.ptr<int>(y + 1) : nullptr;
+    uint8_t* m = interior.ptr<uint8_t>(y);
+    uint8_t* m_below = below ? interior.ptr<uint8_t>(y + 1) : nullptr;
+    for (int x = 0; x < cols; ++x) {
+      if (x + 1 < cols && l[x + 1] != l[x]) m[x] = m[x + 1] = 0;
+      if (below && below[x] != l[x]) m[x] = m_below[x] = 0;
+    }
+  }
+  cv::Mat distance;
+  cv::distanceTransform(interior, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  double largest_label = 0;
+  cv::minMaxLoc(labels, nullptr, &largest_label);
+  std::vector<float> deepest(static_cast<size_t>(largest_label) + 1, 0.0f);
+  for (int y = 0; y < rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const float* d = distance.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) deepest[l[x]] = std::max(deepest[l[x]], d[x]);
+  }
+  for (int y = 0; y < rows; ++y) {
+    int* l = labels.ptr<int>(y);
+    const float* d = distance.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (d[x] <= band && d[x] < deepest[l[x]]) l[x] = -1;
+    }
+  }
+  // Only seeds beside a released pixel can claim anything.
+  std::vector<int> seeds;
+  const int* label = labels.ptr<int>();
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < cols; ++x) {
+      const int i = y * cols + x;
+      const bool frontier = (x > 0 && label[i - 1] < 0) || (x + 1 < cols && label[i + 1] < 0) ||
+                            (y > 0 && label[i - cols] < 0) || (y + 1 < rows && label[i + cols] < 0);
+      if (label[i] >= 0 && frontier) seeds.push_back(i);
+    }
+  }
+  flood(flooding_levels_by_strips(bgr, smoothing), seeds, SeedStart::at_once, labels);
 }
 
 struct Region {
@@ -362,6 +459,11 @@ cv::Mat segment_image(const cv::Mat& image, const SegmenterOptions& options) {
   }
   cv::Mat full;
   cv::resize(merged, full, bgr.size(), 0, 0, cv::INTER_NEAREST_EXACT);
+  if (options.input_resolution_borders && scale < 1) {
+    // Nearest-neighbour scaling moves a border by up to half a working pixel.
+    const int band = static_cast<int>(std::ceil(0.5 / scale));
+    place_borders_at_input_resolution(bgr, options.smoothing, band, full);
+  }
   return relabel_connected(full);
 }
 

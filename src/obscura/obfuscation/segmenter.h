@@ -29,6 +29,7 @@ struct SegmenterOptions {
   double merge_threshold = 8.0;  // merge while the cheapest boundary costs less (CIELAB units)
   double colour_weight = 0.25;   // share of the region-colour difference in the cost
   double min_area = 0.0004;      // smaller segments join a neighbour; fraction of the image
+  bool input_resolution_borders = true;  // borders placed again on the input's own gradient
   void check() const;
 
   static SegmenterOptions preset(Granularity granularity);

@@ -29,6 +29,8 @@ struct SegmentOptions {
     options.segmenter.working_size = params.get_int("working_size", options.segmenter.working_size);
     options.segmenter.merge_threshold = params.get_double("threshold", options.segmenter.merge_threshold);
     options.segmenter.min_area = params.get_double("min_area", options.segmenter.min_area);
+    options.segmenter.input_resolution_borders =
+        params.get_bool("input_borders", options.segmenter.input_resolution_borders);
     params.check_all_used("segment");
     if (options.thickness < 0 || options.thickness > 16) fail("segment: thickness {} must be 0..16", options.thickness);
     options.segmenter.check();
@@ -44,6 +46,7 @@ struct SegmentOptions {
     params.set("working_size", std::to_string(segmenter.working_size));
     params.set("threshold", fmt::format("{}", segmenter.merge_threshold));
     params.set("min_area", fmt::format("{}", segmenter.min_area));
+    params.set("input_borders", segmenter.input_resolution_borders ? "1" : "0");
     return params;
   }
 };
@@ -98,7 +101,11 @@ MethodDefinition segment_method() {
        {"threshold", fmt::format("{}", fine.merge_threshold),
         fmt::format("merge cost limit, CIELAB units: higher gives fewer segments (coarse: {})", coarse.merge_threshold)},
        {"min_area", fmt::format("{}", fine.min_area),
-        fmt::format("smallest segment, fraction of the image (coarse: {})", coarse.min_area)}},
+        fmt::format("smallest segment, fraction of the image (coarse: {})", coarse.min_area)},
+       {"input_borders", fine.input_resolution_borders ? "1" : "0",
+        "1: borders placed again on the input image's own gradient; 0: on the working grid (maps built before this "
+        "parameter existed)",
+        false, "0"}},
       {TextDetector::kModelFile},
       {"masks use --seed (mixed with the image name) for colours; borders do not depend on it"}};
   method.resolve = [](const Params& given) { return SegmentOptions::from_params(given).to_params(); };
