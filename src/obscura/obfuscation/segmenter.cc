@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/obfuscation/connected_segments.h"
+#include "obscura/obfuscation/label_rendering.h"
 #include "obscura/util/error.h"
 
 namespace obscura {
@@ -170,17 +171,8 @@ cv::Mat watershed_superpixels(const cv::Mat& gradient, int spacing, int* count) 
 void place_borders_at_input_resolution(const cv::Mat& bgr, double smoothing, int band, cv::Mat& labels) {
   const int rows = labels.rows;
   const int cols = labels.cols;
-  cv::Mat interior(rows, cols, CV_8U, cv::Scalar(255));
-  for (int y = 0; y < rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const int* below = y + 1 < rows ? labels.ptr<int>(y + 1) : nullptr;
-    uint8_t* m = interior.ptr<uint8_t>(y);
-    uint8_t* m_below = below ? interior.ptr<uint8_t>(y + 1) : nullptr;
-    for (int x = 0; x < cols; ++x) {
-      if (x + 1 < cols && l[x + 1] != l[x]) m[x] = m[x + 1] = 0;
-      if (below && below[x] != l[x]) m[x] = m_below[x] = 0;
-    }
-  }
+  // Both pixels of every label change are 0, the rest 255.
+  const cv::Mat interior = render_borders(labels, 2);
   cv::Mat distance;
   cv::distanceTransform(interior, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   double largest_label = 0;
