@@ -72,7 +72,7 @@ struct ParamInfo {
   bool data_location = false;
   // For a parameter added after maps were built: the value that reproduces what schemes
   // recorded without it did (recorded_scheme()). Empty when it did not change anything.
-  std::string before_it_existed;
+  std::string before_it_existed = {};
 };
 
 struct MethodInfo {

@@ -11,6 +11,8 @@ namespace obscura {
 // matches the segment borders of a query against those of references taken elsewhere:
 //  - it runs at a working resolution fixed relative to the image (the long side), so the
 //    same scene at another resolution segments alike;
+//  - the borders are then placed again on the input's own gradient, so they are as
+//    precise as the image and not as the working grid (input_resolution_borders);
 //  - boundaries come from a watershed of the colour gradient, so they sit on image
 //    edges, not on a grid (SLIC) or wherever a greedy merge stopped (graph cuts);
 //  - regions are merged hierarchically, weakest boundary first, by a cost mixing the mean
