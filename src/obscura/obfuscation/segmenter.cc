@@ -452,7 +452,7 @@ cv::Mat segment_image(const cv::Mat& image, const SegmenterOptions& options) {
   cv::Mat full;
   cv::resize(merged, full, bgr.size(), 0, 0, cv::INTER_NEAREST_EXACT);
   if (options.input_resolution_borders && scale < 1) {
-    // Nearest-neighbour scaling moves a border by up to half a working pixel.
+    // On the working grid a border lies within half a working pixel of the edge.
     const int band = static_cast<int>(std::ceil(0.5 / scale));
     place_borders_at_input_resolution(bgr, options.smoothing, band, full);
   }
