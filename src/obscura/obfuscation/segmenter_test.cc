@@ -1,12 +1,15 @@
 #include "obscura/obfuscation/segmenter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "obscura/io/image_codec.h"
+#include "obscura/obfuscation/connected_segments.h"
 #include "obscura/obfuscation/label_rendering.h"
 #include "obscura/testing/testing.h"
 
@@ -63,10 +66,49 @@ std::set<int> labels_in(const cv::Mat& labels) {
   return seen;
 }
 
+// Share of the black pixels of `borders` within `max_px` of a black pixel of `other`.
+double share_of_borders_near(const cv::Mat& borders, const cv::Mat& other, float max_px) {
+  cv::Mat other_distance;
+  cv::distanceTransform(other, other_distance, cv::DIST_L2, 3);
+  int total = 0, near = 0;
+  for (int y = 0; y < borders.rows; ++y)
+    for (int x = 0; x < borders.cols; ++x)
+      if (borders.at<uint8_t>(y, x) == 0) {
+        ++total;
+        near += other_distance.at<float>(y, x) <= max_px;
+      }
+  return near / static_cast<double>(total);
+}
+
 SegmenterOptions with_input_borders(bool on) {
   SegmenterOptions options = SegmenterOptions::preset(Granularity::fine);
   options.input_resolution_borders = on;
   return options;
+}
+
+TEST(Segmenter, GranularityAndScaleInvariance) {
+  OBSCURA_REQUIRE_DATA();
+  const cv::Mat image = read_image(testing::shared_data_dir() / "strecha/fountain-P11/images/0003.jpg");
+  const cv::Mat fine = segment_image(image, SegmenterOptions::preset(Granularity::fine));
+  const cv::Mat coarse = segment_image(image, SegmenterOptions::preset(Granularity::coarse));
+  EXPECT_GT(segment_count(fine), 2 * segment_count(coarse));
+  EXPECT_GT(segment_count(coarse), 5);
+  // Segments are connected and small ones were absorbed.
+  int count = 0;
+  EXPECT_EQ(cv::norm(relabel_connected(fine, &count), fine, cv::NORM_INF), 0);
+  std::vector<int> area(count, 0);
+  for (int y = 0; y < fine.rows; ++y)
+    for (int x = 0; x < fine.cols; ++x) ++area[fine.at<int>(y, x)];
+  EXPECT_GT(*std::min_element(area.begin(), area.end()), 0);
+
+  // The same scene at 60% of the size segments alike: borders agree within 3 px.
+  cv::Mat small;
+  cv::resize(image, small, cv::Size(), 0.6, 0.6, cv::INTER_AREA);
+  cv::Mat small_labels = segment_image(small, SegmenterOptions::preset(Granularity::fine));
+  cv::resize(small_labels, small_labels, image.size(), 0, 0, cv::INTER_NEAREST_EXACT);
+  const cv::Mat borders_full = render_borders(fine, 1), borders_small = render_borders(small_labels, 1);
+  EXPECT_GT(share_of_borders_near(borders_full, borders_small, 3.0f), 0.75);
+  EXPECT_GT(share_of_borders_near(borders_small, borders_full, 3.0f), 0.75);
 }
 
 TEST(Segmenter, BordersSitOnTheInputImagesEdgeRatherThanOnTheWorkingGrid) {
@@ -108,17 +150,7 @@ TEST(Segmenter, PlacingBordersMovesThemOnlyWithinTheWorkingGridsStep) {
   const double grid_count = labels_in(on_grid).size();
   const double placed_count = labels_in(placed).size();
   EXPECT_NEAR(placed_count / grid_count, 1.0, 0.05);
-  cv::Mat grid_distance;
-  cv::distanceTransform(render_borders(on_grid, 1), grid_distance, cv::DIST_L2, 3);
-  const cv::Mat placed_borders = render_borders(placed, 1);
-  int total = 0, near = 0;
-  for (int y = 0; y < placed_borders.rows; ++y)
-    for (int x = 0; x < placed_borders.cols; ++x)
-      if (placed_borders.at<uint8_t>(y, x) == 0) {
-        ++total;
-        near += grid_distance.at<float>(y, x) <= 3.0f;
-      }
-  EXPECT_GT(near / static_cast<double>(total), 0.97);
+  EXPECT_GT(share_of_borders_near(render_borders(placed, 1), render_borders(on_grid, 1), 3.0f), 0.97);
   // And the borders changed: a refinement that did nothing would also pass the above.
   cv::Mat differ;
   cv::compare(on_grid, placed, differ, cv::CMP_NE);

@@ -13,7 +13,6 @@
 #include "obscura/obfuscation/label_rendering.h"
 #include "obscura/obfuscation/obfuscator.h"
 #include "obscura/obfuscation/methods/pixelize.h"
-#include "obscura/obfuscation/segmenter.h"
 #include "obscura/testing/testing.h"
 #include "obscura/util/error.h"
 
@@ -188,44 +187,6 @@ TEST(Methods, MasksWithTwoSeedsDifferInColourButShareBorders) {
   // The borders rendering is exactly the outline of those segments.
   const ObfuscatedImage borders = run("segment(render=borders,thickness=1)", image, 7);
   EXPECT_TRUE(identical(borders.image, render_borders(a.labels, 1)));
-}
-
-TEST(Methods, SegmentGranularityAndScaleInvariance) {
-  OBSCURA_REQUIRE_DATA();
-  const cv::Mat image = read_image(testing::shared_data_dir() / "strecha/fountain-P11/images/0003.jpg");
-  const cv::Mat fine = segment_image(image, SegmenterOptions::preset(Granularity::fine));
-  const cv::Mat coarse = segment_image(image, SegmenterOptions::preset(Granularity::coarse));
-  EXPECT_GT(segment_count(fine), 2 * segment_count(coarse));
-  EXPECT_GT(segment_count(coarse), 5);
-  // Segments are connected and small ones were absorbed.
-  int count = 0;
-  EXPECT_TRUE(identical(relabel_connected(fine, &count), fine));
-  std::vector<int> area(count, 0);
-  for (int y = 0; y < fine.rows; ++y)
-    for (int x = 0; x < fine.cols; ++x) ++area[fine.at<int>(y, x)];
-  EXPECT_GT(*std::min_element(area.begin(), area.end()), 0);
-
-  // The same scene at 60% of the size segments alike: borders agree within 2 px.
-  cv::Mat small;
-  cv::resize(image, small, cv::Size(), 0.6, 0.6, cv::INTER_AREA);
-  cv::Mat small_labels = segment_image(small, SegmenterOptions::preset(Granularity::fine));
-  cv::resize(small_labels, small_labels, image.size(), 0, 0, cv::INTER_NEAREST_EXACT);
-  const cv::Mat borders_full = render_borders(fine, 1), borders_small = render_borders(small_labels, 1);
-  cv::Mat distance_full, distance_small;
-  cv::distanceTransform(borders_full, distance_full, cv::DIST_L2, 3);
-  cv::distanceTransform(borders_small, distance_small, cv::DIST_L2, 3);
-  const auto agreement = [](const cv::Mat& borders, const cv::Mat& other_distance) {
-    int total = 0, near = 0;
-    for (int y = 0; y < borders.rows; ++y)
-      for (int x = 0; x < borders.cols; ++x)
-        if (borders.at<uint8_t>(y, x) == 0) {
-          ++total;
-          near += other_distance.at<float>(y, x) <= 3.0f;
-        }
-    return near / double(total);
-  };
-  EXPECT_GT(agreement(borders_full, distance_small), 0.75);
-  EXPECT_GT(agreement(borders_small, distance_full), 0.75);
 }
 
 TEST(Methods, LabelsRendersImportedMaps) {
