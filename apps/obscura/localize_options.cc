@@ -93,6 +93,11 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "whose references see the query ray in epipolar planes at least this far apart (deg; 0: every "
                       "point)")
       ->capture_default_str();
+  command->add_option("--position-test", o.track_check.position_test,
+                      "Track check: also need --e5p1-min-tracks agreeing query points that would reproject beyond "
+                      "--max-reprojection-error if the query moved by the step between its two nearest references; "
+                      "a pose that no more points place is rejected")
+      ->capture_default_str();
   command->add_option("--e5p1-track-refinement", o.track_check.refine_pose,
                       "E5+1: re-estimate the pose by P3P from the query points triangulated from its inlier matches")
       ->capture_default_str();

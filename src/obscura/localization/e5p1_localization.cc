@@ -1,6 +1,7 @@
 #include "obscura/localization/e5p1_localization.h"
 
 #include <algorithm>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -56,6 +57,28 @@ E5p1Estimate estimate_e5p1(const LoadedMap& map, const Camera& query_camera, con
   return result;
 }
 
+// Which part of the track check (track_check.h) rejected the pose.
+std::string rejection_reason(const TrackAgreement& agreement, size_t num_points, double min_epipolar_plane_angle_deg,
+                             const LocalizeOptions& options) {
+  const TrackCheckOptions& check = options.track_check;
+  if (agreement.constraining_points < check.min_tracks) {
+    return fmt::format("pose rejected: {} of the {} query points triangulated from the references are seen in "
+                       "epipolar planes at least {} deg apart (need {})",
+                       agreement.constraining_points, num_points, min_epipolar_plane_angle_deg, check.min_tracks);
+  }
+  if (agreement.constraining_agreeing < check.min_agreement * agreement.constraining_points) {
+    return fmt::format("pose rejected: {} of the {} query points triangulated from the references reproject within "
+                       "{} px",
+                       agreement.constraining_agreeing, agreement.constraining_points,
+                       options.max_reprojection_error_px);
+  }
+  return fmt::format("pose rejected: {} of the {} query points that agree with it would reproject {} px or more away "
+                     "if the query moved by the step between its two nearest references, {:.3g} (need {}): they "
+                     "cannot place it",
+                     agreement.placing_agreeing.value_or(0), agreement.constraining_agreeing,
+                     options.max_reprojection_error_px, agreement.map_step, check.min_tracks);
+}
+
 struct TrackChecked {
   PoseHypothesis pose;
   bool accepted = false;
@@ -93,21 +116,13 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     checked.refined = refined.success;
   }
   const double min_epipolar_plane_angle_deg = tracks_completed ? check.min_epipolar_plane_angle_deg : 0.0;
-  const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world, points,
-                                                   options.max_reprojection_error_px, references,
-                                                   min_epipolar_plane_angle_deg);
+  const TrackAgreement agreement =
+      track_agreement(query_camera, pose.cam_from_world, points, references,
+                      {options.max_reprojection_error_px, min_epipolar_plane_angle_deg, check.position_test});
   pose.num_tracks_agreeing = agreement.agreeing;
   if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
-    pose.reason =
-        agreement.constraining_points < check.min_tracks
-            ? fmt::format("pose rejected: {} of the {} query points triangulated from the references are seen in "
-                          "epipolar planes at least {} deg apart (need {})",
-                          agreement.constraining_points, points.size(), min_epipolar_plane_angle_deg, check.min_tracks)
-            : fmt::format("pose rejected: {} of the {} query points triangulated from the references reproject "
-                          "within {} px",
-                          agreement.constraining_agreeing, agreement.constraining_points,
-                          options.max_reprojection_error_px);
+    pose.reason = rejection_reason(agreement, points.size(), min_epipolar_plane_angle_deg, options);
     return checked;
   }
   checked.accepted = true;

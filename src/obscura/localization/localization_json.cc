@@ -69,6 +69,7 @@ nlohmann::json localize_options_to_json(const LocalizeOptions& options) {
           {"e5p1_min_track_agreement", options.track_check.min_agreement},
           {"e5p1_min_tracks", options.track_check.min_tracks},
           {"min_epipolar_plane_angle_deg", options.track_check.min_epipolar_plane_angle_deg},
+          {"position_test", options.track_check.position_test},
           {"e5p1_track_refinement", options.track_check.refine_pose},
           {"e5p1_guided_tracks", options.guided.tracks},
           {"lt_guided_tracks", options.guided.lt_tracks ? nlohmann::json(*options.guided.lt_tracks) : "auto"},

@@ -74,12 +74,15 @@ struct TrackTriangulationOptions {
 // min_tracks points exist, the pose is re-estimated from them by P3P LO-RANSAC (the
 // E5+1 inliers filter the matches, the points fix the scale). Of the tracks completed by
 // matching along a pose's epipolar lines, only points whose references see the query ray
-// in epipolar planes at least `min_epipolar_plane_angle_deg` apart are counted
-// (track_check.h says why).
+// in epipolar planes at least `min_epipolar_plane_angle_deg` apart are counted. With
+// `position_test`, min_tracks of the agreeing points must also place the pose: reproject
+// elsewhere if the query moved by the step between its two nearest references
+// (track_check.h says why, for both).
 struct TrackCheckOptions {
   double min_agreement = 0.5;
   int min_tracks = 10;
   double min_epipolar_plane_angle_deg = 2.0;
+  bool position_test = true;
   bool refine_pose = true;
   void check() const;
 };

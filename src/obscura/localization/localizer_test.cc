@@ -375,6 +375,22 @@ TEST_F(LocalizerTest, E5p1ThenLtLocalizesWhatE5p1RejectsWhenLtPassesTheTrackChec
   EXPECT_NE(neither.reason.find("; lt: track check: "), std::string::npos) << neither.reason;
 }
 
+// The position test moves a pose by the step between its two nearest references
+// (TrackCheck tests the street it is for), so a query photographed where a reference was
+// (here: that reference itself, left in the map) is placed like a left-out one.
+TEST_F(LocalizerTest, AQueryTakenWhereAReferenceWasIsPlacedByTheStepOfTheMap) {
+  const Localizer segment = localizer("segment");
+  QueryInput at_reference = query("0004.jpg");
+  at_reference.exclude_reference.clear();
+  LocalizeOptions options;
+  options.solver = PoseSolver::kE5p1;
+  ASSERT_TRUE(options.track_check.position_test);
+  const LocalizationResult result = segment.localize(at_reference, options);
+  ASSERT_TRUE(result.localized) << result.reason;
+  EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
+  EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
+}
+
 TEST_F(LocalizerTest, BadInputsAreErrors) {
   const Localizer original = localizer("original");
   QueryInput wrong_camera = query("0004.jpg");

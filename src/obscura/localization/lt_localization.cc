@@ -82,9 +82,10 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
     if (static_cast<int>(points.size()) < options.track_check.min_tracks) return;
     const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
     if (!estimate.success) return;
-    const TrackAgreement agreement =
-        track_agreement(query_camera, estimate.cam_from_world, points, options.max_reprojection_error_px, posed,
-                        options.track_check.min_epipolar_plane_angle_deg);
+    const TrackAgreement agreement = track_agreement(
+        query_camera, estimate.cam_from_world, points, posed,
+        {options.max_reprojection_error_px, options.track_check.min_epipolar_plane_angle_deg,
+         options.track_check.position_test});
     if (passes_track_check(agreement, options.track_check) && agreement.agreeing > pose->num_tracks_agreeing) {
       pose->cam_from_world = estimate.cam_from_world;
       pose->num_tracks_checked = agreement.points;
@@ -146,9 +147,9 @@ PoseHypothesis pose_from_points(const LoadedMap& map, const Camera& query_camera
   pose.cam_from_world = estimate.cam_from_world;
   // LT's own inliers agree with its pose by construction; the points three references
   // agree on test it as E5+1's track check tests E5+1's.
-  const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world,
-                                                   points_seen_by_three_references(points),
-                                                   options.max_reprojection_error_px);
+  const TrackAgreement agreement =
+      track_agreement(query_camera, pose.cam_from_world, points_seen_by_three_references(points), posed,
+                      {options.max_reprojection_error_px, 0.0, options.track_check.position_test});
   pose.num_tracks_checked = agreement.points;
   pose.num_tracks_agreeing = agreement.agreeing;
   pose.tracks_pass_check = estimate.success && passes_track_check(agreement, options.track_check);

@@ -21,17 +21,39 @@ double epipolar_plane_spread_deg(const Eigen::Vector3d& center, const Eigen::Vec
   return spread * 180.0 / M_PI;
 }
 
-TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
-                               const std::vector<QueryPoint3D>& points, double max_reprojection_error_px) {
-  return track_agreement(query_camera, cam_from_world, points, max_reprojection_error_px, {}, 0.0);
+namespace {
+
+// The step between the two references nearest `center` (from the nearest to the next one
+// whose centre differs from it); nothing with fewer than two distinct centres.
+std::optional<Eigen::Vector3d> step_between_nearest_references(const Eigen::Vector3d& center,
+                                                               const std::vector<PosedReference>& references) {
+  std::vector<Eigen::Vector3d> centers;
+  for (const PosedReference& reference : references) centers.push_back(reference.cam_from_world.center());
+  std::stable_sort(centers.begin(), centers.end(), [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return (a - center).squaredNorm() < (b - center).squaredNorm();
+  });
+  for (size_t i = 1; i < centers.size(); ++i) {
+    if (centers[i] != centers[0]) return centers[i] - centers[0];
+  }
+  return std::nullopt;
 }
 
+}  // namespace
+
 TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
-                               const std::vector<QueryPoint3D>& points, double max_reprojection_error_px,
-                               const std::vector<PosedReference>& references, double min_epipolar_plane_angle_deg) {
+                               const std::vector<QueryPoint3D>& points,
+                               const std::vector<PosedReference>& references, const TrackAgreementOptions& options) {
   TrackAgreement agreement;
-  const double max_error2 = max_reprojection_error_px * max_reprojection_error_px;
+  const double max_error2 = options.max_reprojection_error_px * options.max_reprojection_error_px;
   const Eigen::Vector3d center = cam_from_world.center();
+  std::optional<Rigid3d> moved;  // the pose moved by one step of the map
+  if (options.position_test) {
+    if (const auto step = step_between_nearest_references(center, references)) {
+      moved = Rigid3d::from_center(cam_from_world.rotation_matrix(), center + *step);
+      agreement.map_step = step->norm();
+      agreement.placing_agreeing = 0;
+    }
+  }
   std::vector<Eigen::Vector3d> reference_centers;
   for (const QueryPoint3D& point : points) {
     ++agreement.points;
@@ -39,23 +61,29 @@ TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_fr
     const bool agrees =
         in_query.z() > 0 && (query_camera.project(in_query) - point.query_point).squaredNorm() < max_error2;
     agreement.agreeing += agrees;
-    if (min_epipolar_plane_angle_deg > 0) {
+    if (options.min_epipolar_plane_angle_deg > 0) {
       const std::optional<Eigen::Vector3d> ray_in_camera = query_camera.unproject(point.query_point);
       if (!ray_in_camera) continue;
       const Eigen::Vector3d ray = cam_from_world.rotation.conjugate() * *ray_in_camera;
       reference_centers.clear();
       for (const int r : point.references) reference_centers.push_back(references[r].cam_from_world.center());
-      if (epipolar_plane_spread_deg(center, ray, reference_centers) < min_epipolar_plane_angle_deg) continue;
+      if (epipolar_plane_spread_deg(center, ray, reference_centers) < options.min_epipolar_plane_angle_deg) continue;
     }
     ++agreement.constraining_points;
     agreement.constraining_agreeing += agrees;
+    if (moved && agrees) {
+      const Eigen::Vector3d from_moved = *moved * point.point;
+      *agreement.placing_agreeing += from_moved.z() <= 0 || (query_camera.project(from_moved) -
+                                                             query_camera.project(in_query)).squaredNorm() >= max_error2;
+    }
   }
   return agreement;
 }
 
 bool passes_track_check(const TrackAgreement& agreement, const TrackCheckOptions& check) {
   return agreement.constraining_points >= check.min_tracks &&
-         agreement.constraining_agreeing >= check.min_agreement * static_cast<double>(agreement.constraining_points);
+         agreement.constraining_agreeing >= check.min_agreement * static_cast<double>(agreement.constraining_points) &&
+         (!agreement.placing_agreeing || *agreement.placing_agreeing >= check.min_tracks);
 }
 
 std::vector<QueryPoint3D> points_seen_by_three_references(std::vector<QueryPoint3D> points) {
