@@ -101,6 +101,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
   pose.num_points3D = static_cast<int>(points.size());
   pose.num_tracks_checked = static_cast<int>(points.size());
   pose.num_tracks_agreeing = 0;
+  pose.num_tracks_placing.reset();
   if (static_cast<int>(points.size()) < check.min_tracks) {
     // Matches seen in one reference only: the scale rests on a handful of matches.
     if (check.min_agreement <= 0) return checked;
@@ -120,6 +121,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
       track_agreement(query_camera, pose.cam_from_world, points, references,
                       {options.max_reprojection_error_px, min_epipolar_plane_angle_deg, check.position_test});
   pose.num_tracks_agreeing = agreement.agreeing;
+  pose.num_tracks_placing = agreement.placing_agreeing;
   if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
     pose.reason = rejection_reason(agreement, points.size(), min_epipolar_plane_angle_deg, options);

@@ -100,6 +100,7 @@ nlohmann::json localization_result_to_json(const LocalizationResult& result) {
   if (result.num_tracks_checked > 0) {
     json["tracks_checked"] = result.num_tracks_checked;
     json["tracks_agreeing"] = result.num_tracks_agreeing;
+    if (result.num_tracks_placing) json["tracks_placing"] = *result.num_tracks_placing;
   }
   if (result.tracks_from_guided_matching) json["guided_tracks"] = true;
   if (!result.solver_fallback.empty()) json["fallback"] = result.solver_fallback;

@@ -19,7 +19,7 @@ nlohmann::json pose_to_json(const Rigid3d& pose);
 nlohmann::json localize_options_to_json(const LocalizeOptions& options);
 
 // {"localized", "reason" | "pose", "inliers", "references": [...], "timings_ms"
-//  [, "ransac": {"iterations", "inlier_ratio"}, "points3D", "refinement", "tracks_agreeing", "guided_tracks", "fallback"]}
+//  [, "ransac": {"iterations", "inlier_ratio"}, "points3D", "refinement", "tracks_agreeing", "tracks_placing", "guided_tracks", "fallback"]}
 nlohmann::json localization_result_to_json(const LocalizationResult& result);
 
 }  // namespace obscura

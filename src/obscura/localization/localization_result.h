@@ -56,6 +56,7 @@ struct LocalizationResult {
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
   int num_tracks_checked = 0;    // the track check's points (see PoseHypothesis)
   int num_tracks_agreeing = 0;   // of those, the ones the pose reprojects
+  std::optional<int> num_tracks_placing;  // of those, the ones that place it (position test)
   bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
   std::string solver_fallback;   // e5p1+lt: "lt (e5p1: why it failed)" when LT gave the pose
   std::vector<ReferenceOutcome> references;

@@ -129,6 +129,7 @@ void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, Loc
   result->num_points3D = pose.num_points3D;
   result->num_tracks_checked = pose.num_tracks_checked;
   result->num_tracks_agreeing = pose.num_tracks_agreeing;
+  result->num_tracks_placing = pose.num_tracks_placing;
   result->tracks_from_guided_matching = pose.tracks_from_guided_matching;
   result->solver_fallback = pose.solver_fallback;
 }

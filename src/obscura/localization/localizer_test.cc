@@ -389,6 +389,10 @@ TEST_F(LocalizerTest, AQueryTakenWhereAReferenceWasIsPlacedByTheStepOfTheMap) {
   ASSERT_TRUE(result.localized) << result.reason;
   EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05);
   EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5);
+  const nlohmann::json json = localization_result_to_json(result);
+  ASSERT_TRUE(json.contains("tracks_placing")) << json.dump();
+  EXPECT_GE(json["tracks_placing"].get<int>(), options.track_check.min_tracks);
+  EXPECT_LE(json["tracks_placing"].get<int>(), json["tracks_agreeing"].get<int>());
 }
 
 TEST_F(LocalizerTest, BadInputsAreErrors) {

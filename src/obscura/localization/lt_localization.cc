@@ -90,6 +90,7 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
       pose->cam_from_world = estimate.cam_from_world;
       pose->num_tracks_checked = agreement.points;
       pose->num_tracks_agreeing = agreement.agreeing;
+      pose->num_tracks_placing = agreement.placing_agreeing;
       pose->tracks_pass_check = true;
       pose->tracks_from_guided_matching = true;
       return;
@@ -152,6 +153,7 @@ PoseHypothesis pose_from_points(const LoadedMap& map, const Camera& query_camera
                       {options.max_reprojection_error_px, 0.0, options.track_check.position_test});
   pose.num_tracks_checked = agreement.points;
   pose.num_tracks_agreeing = agreement.agreeing;
+  pose.num_tracks_placing = agreement.placing_agreeing;
   pose.tracks_pass_check = estimate.success && passes_track_check(agreement, options.track_check);
   if (completes) complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, posed, options, &pose);
   pose.localized = estimate.success || pose.tracks_from_guided_matching;

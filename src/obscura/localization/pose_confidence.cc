@@ -21,7 +21,8 @@ double effective_references(const std::vector<InlierMatches>& inliers_per_refere
 double pose_confidence(const PoseHypothesis& pose, const TrackCheckOptions& check) {
   if (!pose.localized || pose.num_tracks_checked <= 0) return 0.0;
   const double agreement = static_cast<double>(pose.num_tracks_agreeing) / pose.num_tracks_checked;
-  const double support = 1.0 - std::exp(-pose.num_tracks_agreeing / (2.0 * std::max(1, check.min_tracks)));
+  const int supporting = pose.num_tracks_placing.value_or(pose.num_tracks_agreeing);
+  const double support = 1.0 - std::exp(-supporting / (2.0 * std::max(1, check.min_tracks)));
   const double spread = std::clamp(effective_references(pose.inlier_matches) - 1.0, 0.0, 1.0);
   return std::clamp(agreement, 0.0, 1.0) * support * spread;
 }

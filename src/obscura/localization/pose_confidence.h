@@ -11,8 +11,11 @@ namespace obscura {
 //   agreement: the share of the track check's points (query points triangulated from the
 //     references alone) that the pose reprojects — a pose whose scale or position is off
 //     reprojects few of them. 0 when no points were checked (track check off).
-//   support:   1 − exp(−agreeing / (2 · track_check.min_tracks)): a handful of agreeing
-//     points is a share of little meaning (0.63 at twice the check's minimum).
+//   support:   1 − exp(−n / (2 · track_check.min_tracks)), n the agreeing points that place
+//     the pose (with the position test, track_check.h; else all agreeing points): a
+//     handful of them is a share of little meaning (0.63 at twice the check's minimum),
+//     and points that would look the same from one step of the map away say nothing of
+//     where along it the query is.
 //   spread:    min(1, n_eff − 1), n_eff = (Σ nᵢ)² / Σ nᵢ² the effective number of
 //     references over the inliers nᵢ per reference: a pose whose inliers lie in one
 //     reference has neither E5+1's scale nor a triangulation baseline (end-of-path

@@ -38,6 +38,19 @@ TEST(PoseConfidence, FallsWhereWrongPosesWereSeen) {
   EXPECT_EQ(pose_confidence(pose_with(200, 160, {200}), check), 0.0);
 }
 
+TEST(PoseConfidence, CountsOnlyThePointsThatPlaceThePoseAsSupport) {
+  TrackCheckOptions check;
+  check.min_tracks = 10;
+  PoseHypothesis placed = pose_with(200, 100, {50, 50});
+  placed.num_tracks_placing = 100;
+  EXPECT_DOUBLE_EQ(pose_confidence(placed, check), pose_confidence(pose_with(200, 100, {50, 50}), check));
+  // A street pose that only the points far down the street agree with.
+  PoseHypothesis unplaced = placed;
+  unplaced.num_tracks_placing = 12;
+  EXPECT_NEAR(pose_confidence(unplaced, check), 0.5 * (1.0 - std::exp(-12.0 / 20.0)), 1e-12);
+  EXPECT_LT(pose_confidence(unplaced, check), 0.5 * pose_confidence(placed, check));
+}
+
 TEST(PoseConfidence, IsZeroWithoutAPoseOrWithoutCheckedPoints) {
   const TrackCheckOptions check;
   PoseHypothesis rejected = pose_with(200, 160, {50, 50});

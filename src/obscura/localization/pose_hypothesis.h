@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,6 +30,8 @@ struct PoseHypothesis {
   // references.
   int num_tracks_checked = 0;
   int num_tracks_agreeing = 0;
+  // With the track check's position test: the agreeing points that place the pose.
+  std::optional<int> num_tracks_placing;
   // LT: whether its pose passes the track check (decided where its points are known:
   // completed tracks count only the points that can test the pose).
   bool tracks_pass_check = false;
