@@ -233,27 +233,30 @@ TEST_F(ServeCliTest, QueriesReuseTheMemoryOfTheQueriesBefore) {
 #endif
   const std::string name = "0005.jpg";
   const EncodedQuery query = encoded(name);
-  auto faults_of_third_query = [&](const ServeProcess& serve) {
+  // Two queries warm the server up; the faults of the four after them are counted. One
+  // query alone is not enough: with two threads, a query can land on a thread whose arena
+  // still holds the memory of an earlier one and fault in nothing (1 run in 10).
+  auto faults_after_two_queries = [&](const ServeProcess& serve) {
     ClientOptions options;
     ServiceClient remote("http://127.0.0.1:" + std::to_string(serve.port), options);
     long before = 0;
-    for (int q = 0; q < 3; ++q) {
-      before = minor_faults(serve.pid);
+    for (int q = 0; q < 6; ++q) {
+      if (q == 2) before = minor_faults(serve.pid);
       EXPECT_EQ(remote.localize(query, name, scene().camera(name), {}).status, 200);
     }
     return minor_faults(serve.pid) - before;
   };
   const ServeProcess ours = start_serve(map_, {"--threads", "2"});
   ASSERT_GT(ours.port, 0);
-  const long ours_faults = faults_of_third_query(ours);
+  const long ours_faults = faults_after_two_queries(ours);
   EXPECT_EQ(stop_serve(ours), 0);
   setenv("MALLOC_ARENA_MAX", "8", 1);
   const ServeProcess glibcs = start_serve(map_, {"--threads", "2"});
   unsetenv("MALLOC_ARENA_MAX");
   ASSERT_GT(glibcs.port, 0);
-  const long glibcs_faults = faults_of_third_query(glibcs);
+  const long glibcs_faults = faults_after_two_queries(glibcs);
   EXPECT_EQ(stop_serve(glibcs), 0);
-  std::printf("minor faults of the third query: one arena %ld, per-thread arenas %ld\n", ours_faults, glibcs_faults);
+  std::printf("minor faults of queries 3-6: one arena %ld, per-thread arenas %ld\n", ours_faults, glibcs_faults);
   EXPECT_LT(4 * ours_faults, glibcs_faults);
 }
 
