@@ -58,13 +58,14 @@ E5p1Estimate estimate_e5p1(const LoadedMap& map, const Camera& query_camera, con
 }
 
 // Which part of the track check (track_check.h) rejected the pose.
-std::string rejection_reason(const TrackAgreement& agreement, size_t num_points, double min_epipolar_plane_angle_deg,
+std::string rejection_reason(const TrackAgreement& agreement, double min_epipolar_plane_angle_deg,
                              const LocalizeOptions& options) {
   const TrackCheckOptions& check = options.track_check;
   if (agreement.constraining_points < check.min_tracks) {
     return fmt::format("pose rejected: {} of the {} query points triangulated from the references are seen in "
                        "epipolar planes at least {} deg apart (need {})",
-                       agreement.constraining_points, num_points, min_epipolar_plane_angle_deg, check.min_tracks);
+                       agreement.constraining_points, agreement.points, min_epipolar_plane_angle_deg,
+                       check.min_tracks);
   }
   if (agreement.constraining_agreeing < check.min_agreement * agreement.constraining_points) {
     return fmt::format("pose rejected: {} of the {} query points triangulated from the references reproject within "
@@ -116,15 +117,13 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     if (refined.success) pose.cam_from_world = refined.cam_from_world;
     checked.refined = refined.success;
   }
-  const double min_epipolar_plane_angle_deg = tracks_completed ? check.min_epipolar_plane_angle_deg : 0.0;
-  const TrackAgreement agreement =
-      track_agreement(query_camera, pose.cam_from_world, points, references,
-                      {options.max_reprojection_error_px, min_epipolar_plane_angle_deg, check.position_test});
-  pose.num_tracks_agreeing = agreement.agreeing;
-  pose.num_tracks_placing = agreement.placing_agreeing;
+  const TrackAgreementOptions counting =
+      track_agreement_options(check, options.max_reprojection_error_px, tracks_completed);
+  const TrackAgreement agreement = track_agreement(query_camera, pose.cam_from_world, points, references, counting);
+  record_track_agreement(agreement, &pose);
   if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
-    pose.reason = rejection_reason(agreement, points.size(), min_epipolar_plane_angle_deg, options);
+    pose.reason = rejection_reason(agreement, counting.min_epipolar_plane_angle_deg, options);
     return checked;
   }
   checked.accepted = true;

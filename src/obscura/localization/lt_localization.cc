@@ -82,15 +82,13 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
     if (static_cast<int>(points.size()) < options.track_check.min_tracks) return;
     const PoseEstimate estimate = estimate_pose_from_points(query_camera, points, options, options.min_inliers);
     if (!estimate.success) return;
-    const TrackAgreement agreement = track_agreement(
-        query_camera, estimate.cam_from_world, points, posed,
-        {options.max_reprojection_error_px, options.track_check.min_epipolar_plane_angle_deg,
-         options.track_check.position_test});
+    const TrackAgreement agreement =
+        track_agreement(query_camera, estimate.cam_from_world, points, posed,
+                        track_agreement_options(options.track_check, options.max_reprojection_error_px,
+                                                /*tracks_completed=*/true));
     if (passes_track_check(agreement, options.track_check) && agreement.agreeing > pose->num_tracks_agreeing) {
       pose->cam_from_world = estimate.cam_from_world;
-      pose->num_tracks_checked = agreement.points;
-      pose->num_tracks_agreeing = agreement.agreeing;
-      pose->num_tracks_placing = agreement.placing_agreeing;
+      record_track_agreement(agreement, pose);
       pose->tracks_pass_check = true;
       pose->tracks_from_guided_matching = true;
       return;
@@ -150,10 +148,9 @@ PoseHypothesis pose_from_points(const LoadedMap& map, const Camera& query_camera
   // agree on test it as E5+1's track check tests E5+1's.
   const TrackAgreement agreement =
       track_agreement(query_camera, pose.cam_from_world, points_seen_by_three_references(points), posed,
-                      {options.max_reprojection_error_px, 0.0, options.track_check.position_test});
-  pose.num_tracks_checked = agreement.points;
-  pose.num_tracks_agreeing = agreement.agreeing;
-  pose.num_tracks_placing = agreement.placing_agreeing;
+                      track_agreement_options(options.track_check, options.max_reprojection_error_px,
+                                              /*tracks_completed=*/false));
+  record_track_agreement(agreement, &pose);
   pose.tracks_pass_check = estimate.success && passes_track_check(agreement, options.track_check);
   if (completes) complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, posed, options, &pose);
   pose.localized = estimate.success || pose.tracks_from_guided_matching;

@@ -80,6 +80,18 @@ TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_fr
   return agreement;
 }
 
+TrackAgreementOptions track_agreement_options(const TrackCheckOptions& check, double max_reprojection_error_px,
+                                              bool tracks_completed) {
+  return {max_reprojection_error_px, tracks_completed ? check.min_epipolar_plane_angle_deg : 0.0,
+          check.position_test};
+}
+
+void record_track_agreement(const TrackAgreement& agreement, PoseHypothesis* pose) {
+  pose->num_tracks_checked = agreement.points;
+  pose->num_tracks_agreeing = agreement.agreeing;
+  pose->num_tracks_placing = agreement.placing_agreeing;
+}
+
 bool passes_track_check(const TrackAgreement& agreement, const TrackCheckOptions& check) {
   return agreement.constraining_points >= check.min_tracks &&
          agreement.constraining_agreeing >= check.min_agreement * static_cast<double>(agreement.constraining_points) &&

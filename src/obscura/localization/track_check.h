@@ -7,6 +7,7 @@
 #include "obscura/geometry/rigid3d.h"
 #include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/localize_options.h"
+#include "obscura/localization/pose_hypothesis.h"
 
 namespace obscura {
 
@@ -58,6 +59,15 @@ struct TrackAgreementOptions {
 TrackAgreement track_agreement(const Camera& query_camera, const Rigid3d& cam_from_world,
                                const std::vector<QueryPoint3D>& points,
                                const std::vector<PosedReference>& references, const TrackAgreementOptions& options);
+
+// The track check's counting rules for its points: the epipolar-plane test only for tracks
+// completed along a pose's epipolar lines (`tracks_completed`), the position test as
+// `check` says.
+TrackAgreementOptions track_agreement_options(const TrackCheckOptions& check, double max_reprojection_error_px,
+                                              bool tracks_completed);
+
+// Records the check's counts in `pose` (num_tracks_checked, _agreeing, _placing).
+void record_track_agreement(const TrackAgreement& agreement, PoseHypothesis* pose);
 
 // The largest angle (degrees) between the planes through the query ray (`center`,
 // `ray`) and each of the point's reference centres: 0 when they all lie in one plane.
