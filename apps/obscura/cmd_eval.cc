@@ -70,6 +70,14 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
                 retrieval["nearest_in_top1"].get<int>(), queries, retrieval["nearest_in_top3"].get<int>(), queries,
                 retrieval["nearest_retrieved"].get<int>(), queries);
   }
+  const nlohmann::json matching = matching_json(output);
+  if (!matching.is_null()) {
+    const int queries = matching["queries"].get<int>();
+    const int failures = static_cast<int>(matching["matching_failures"].size());
+    std::printf("matching: %d/%d queries have no reference with %d matches that agree with the true poses within "
+                "%gpx beyond chance; no pose stage can be expected to localize them\n",
+                failures, queries, matching["min_inliers"].get<int>(), matching["max_epipolar_error_px"].get<double>());
+  }
   const ConfidenceCurve confidence = confidence_curve_of(output);
   if (!confidence.kept_share.empty() && !confidence.thresholds.empty()) {
     const RecallThreshold& fine = confidence.thresholds[0];

@@ -69,6 +69,18 @@ TEST_F(EvalCliTest, LeaveOneOutWritesResultsMetricsAndReport) {
   EXPECT_EQ(retrieval["queries"], 4);
   EXPECT_EQ(retrieval["nearest_in_top3"], 4);
   EXPECT_NE(run.output.find("retrieval: nearest-centre reference first for"), std::string::npos) << run.output;
+  // Matching judged by the true poses: the photos' matches are mostly right, well above
+  // chance, so no query is a matching failure.
+  const nlohmann::json matching = metrics(out, "matching.json");
+  EXPECT_EQ(matching["queries"], 4);
+  EXPECT_TRUE(matching["matching_failures"].empty()) << matching.dump(2);
+  EXPECT_NE(run.output.find("matching: 0/4 queries have no reference with 12 matches"), std::string::npos) << run.output;
+  for (const nlohmann::json& query : metrics(out, "details.json")) {
+    for (const nlohmann::json& reference : query["references"]) {
+      EXPECT_GT(reference["true_matches"].get<int>(), reference["matches"].get<int>() / 2) << reference.dump();
+      EXPECT_LT(reference["chance_matches"].get<double>(), 0.1 * reference["matches"].get<int>()) << reference.dump();
+    }
+  }
   EXPECT_EQ(m["queries"], 4);
   // Four views spanning 3 m of the facade: every query localizes to a few centimetres.
   EXPECT_GE(m["recall"]["0.05m_1deg"].get<double>(), 0.75) << m.dump(2);
@@ -120,6 +132,8 @@ TEST_F(EvalCliTest, SegmentRefinementIsComparedAndBandwidthReported) {
   ASSERT_EQ(merged.exit_code, 0) << merged.output;
   EXPECT_EQ(metrics(dir_ / "merged", "refinement.json"), refinement);
   EXPECT_EQ(metrics(dir_ / "merged", "bandwidth.json"), bandwidth);
+  EXPECT_EQ(metrics(dir_ / "merged", "matching.json"), metrics(out, "matching.json"));
+  EXPECT_NE(read_file(dir_ / "merged" / "report.html").find("Matching judged by the true poses"), std::string::npos);
 }
 
 // --map-model takes the map's poses from another model than the one queries are scored on.

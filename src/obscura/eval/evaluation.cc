@@ -7,6 +7,7 @@
 
 #include "obscura/eval/bandwidth.h"
 #include "obscura/eval/retrieval_accuracy.h"
+#include "obscura/eval/true_matches.h"
 #include "obscura/features/draw_matches.h"
 #include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
@@ -95,6 +96,29 @@ ReportTable refinement_table(const nlohmann::json& refinement) {
     table.rows.push_back(std::move(row));
   }
   return table;
+}
+
+// Each used reference's true matches ("true_matches", "chance_matches") and their sums over
+// the query, against the references' true poses in `model` (references it does not hold
+// are not judged, and neither are those at the query's own centre).
+void judge_matches_by_truth(const ColmapModel& model, const Camera& query_camera, const Rigid3d& query_truth,
+                            const std::vector<ReferenceOutcome>& references, double max_px, nlohmann::json* details) {
+  int agreeing = 0;
+  double by_chance = 0;
+  nlohmann::json& reported = (*details)["references"];
+  for (size_t r = 0; r < references.size() && r < reported.size(); ++r) {
+    const ColmapImage* truth = model.find_image(references[r].name);
+    if (!truth) continue;
+    const std::optional<TrueMatches> judged = true_matches(query_camera, query_truth, model.camera_of(*truth),
+                                                           truth->cam_from_world, references[r].matched_points, max_px);
+    if (!judged) continue;
+    reported[r]["true_matches"] = judged->agreeing;
+    reported[r]["chance_matches"] = judged->by_chance;
+    agreeing += judged->agreeing;
+    by_chance += judged->by_chance;
+  }
+  (*details)["true_matches"] = agreeing;
+  (*details)["chance_matches"] = by_chance;
 }
 
 }  // namespace
@@ -264,6 +288,8 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
     for (const PosedName& reference : posed_references) {
       if (reference.name != query.exclude_reference) candidates.push_back(reference);
     }
+    judge_matches_by_truth(model, query.camera, image.cam_from_world, result.references,
+                           options.localize.max_epipolar_error_px, &evaluated.details);
     if (const auto nearest = nearest_reference(image.cam_from_world, candidates, result.retrieved)) {
       evaluated.details["nearest_reference"] = nearest->name;
       evaluated.details["nearest_reference_rank"] = nearest->rank;
@@ -336,6 +362,7 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
   const nlohmann::json refinement = refinement_summary(output);
   if (!refinement.is_null()) input.tables.push_back(refinement_table(refinement));
   if (auto table = retrieval_table(retrieval_json(output))) input.tables.push_back(std::move(*table));
+  if (auto table = matching_table(matching_json(output))) input.tables.push_back(std::move(*table));
   if (auto table = bandwidth_table(bandwidth_json(output))) input.tables.push_back(std::move(*table));
   const ConfidenceCurve confidence = confidence_curve_of(output);
   if (!confidence.kept_share.empty() && !confidence.thresholds.empty()) {

@@ -7,6 +7,8 @@
 
 #include "obscura/eval/bandwidth.h"
 #include "obscura/eval/retrieval_accuracy.h"
+#include "obscura/eval/true_matches.h"
+#include "obscura/localization/localize_options.h"
 #include "obscura/io/pose_file.h"
 #include "obscura/util/atomic_file.h"
 #include "obscura/util/error.h"
@@ -90,6 +92,19 @@ nlohmann::json retrieval_json(const EvaluationOutput& output) {
   return retrieval_accuracy(details);
 }
 
+nlohmann::json matching_json(const EvaluationOutput& output) {
+  std::vector<QueryOutcome> outcomes;
+  std::vector<nlohmann::json> details;
+  for (const EvaluatedQuery& query : output.queries) {
+    outcomes.push_back(query.outcome);
+    details.push_back(query.details);
+  }
+  const nlohmann::json localize = output.config.value("localize", nlohmann::json::object());
+  const LocalizeOptions defaults;
+  return matching_summary(outcomes, details, output.thresholds(), localize.value("min_inliers", defaults.min_inliers),
+                          localize.value("max_epipolar_error_px", defaults.max_epipolar_error_px));
+}
+
 ConfidenceCurve confidence_curve_of(const EvaluationOutput& output) {
   std::vector<QueryOutcome> outcomes;
   std::vector<double> confidences;
@@ -143,6 +158,8 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   if (!refinement.is_null()) write_file_atomic(dir / "refinement.json", refinement.dump(2) + "\n");
   const nlohmann::json retrieval = retrieval_json(output);
   if (!retrieval.is_null()) write_file_atomic(dir / "retrieval.json", retrieval.dump(2) + "\n");
+  const nlohmann::json matching = matching_json(output);
+  if (!matching.is_null()) write_file_atomic(dir / "matching.json", matching.dump(2) + "\n");
   const nlohmann::json confidence = confidence_calibration_json(confidence_curve_of(output));
   if (!confidence.is_null()) write_file_atomic(dir / "confidence.json", confidence.dump(2) + "\n");
   const nlohmann::json timings = stage_timings_json(output);
@@ -151,7 +168,7 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
 
 std::vector<std::string> evaluation_file_names() {
   return {"results.txt", "metrics.json", "details.json", "bandwidth.json", "refinement.json", "retrieval.json",
-          "confidence.json", "timings.json"};
+          "confidence.json", "timings.json", "matching.json"};
 }
 
 EvaluationOutput read_evaluation(const fs::path& dir) {

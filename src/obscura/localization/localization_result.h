@@ -24,6 +24,10 @@ struct ReferenceOutcome {
   int matches = 0;
   int inliers = 0;
   InlierMatches inlier_matches;  // for reports
+  // Every match with this reference as (query pixel, reference pixel), inliers or not:
+  // what a judge holding the true poses needs to tell a matching failure from a pose
+  // stage's (eval's true matches).
+  InlierMatches matched_points;
 };
 
 struct StageTimings {

@@ -94,7 +94,7 @@ Solved solve(const LoadedMap& map, const Camera& camera, const Features& feature
 
 // What localize() reports per reference: the usable candidates with the pose's inliers,
 // best first as retrieved and re-ranked.
-std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Solved& solved,
+std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Features& features, const Solved& solved,
                                                  const std::vector<std::string>& retrieved) {
   std::vector<ReferenceOutcome> outcomes;
   for (size_t c = 0; c < solved.usable.size(); ++c) {
@@ -106,6 +106,12 @@ std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Sol
     outcome.verified_inliers = candidate.verification.num_inliers;
     outcome.median_parallax_deg = candidate.verification.median_parallax_deg;
     outcome.matches = static_cast<int>(candidate.matches.size());
+    const Features& reference_features = map.references[candidate.reference].features;
+    outcome.matched_points.reserve(candidate.matches.size());
+    for (const Match& match : candidate.matches) {
+      outcome.matched_points.emplace_back(features.keypoints[match.query].position(),
+                                          reference_features.keypoints[match.reference].position());
+    }
     if (c < solved.pose.inlier_matches.size()) outcome.inlier_matches = solved.pose.inlier_matches[c];
     outcome.inliers = static_cast<int>(outcome.inlier_matches.size());
     outcomes.push_back(std::move(outcome));
@@ -272,7 +278,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   }
 
   report_pose(solved.pose, options, &result);
-  result.references = reference_outcomes(map, solved, result.retrieved);
+  result.references = reference_outcomes(map, features, solved, result.retrieved);
   if (solved.pose.localized && options.refinement.method != PoseRefinement::kNone) {
     const RefinedPose refined = refine_with_segments(map, query.camera, obfuscated.labels, features, solved.usable,
                                                      solved.pose.inlier_matches, solved.pose.cam_from_world,

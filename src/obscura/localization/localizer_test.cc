@@ -80,7 +80,16 @@ TEST_F(LocalizerTest, BothSolversLocalizeALeftOutReference) {
     EXPECT_LT(center_distance(result.cam_from_world, truth_), 0.05) << pose_solver_name(solver);
     EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), 0.5) << pose_solver_name(solver);
     ASSERT_EQ(result.references.size(), 4u);  // the query itself is left out
-    for (const ReferenceOutcome& reference : result.references) EXPECT_NE(reference.name, "0004.jpg");
+    for (const ReferenceOutcome& reference : result.references) {
+      EXPECT_NE(reference.name, "0004.jpg");
+      // Every match is reported as pixels, the inliers among them (for judging by the truth).
+      ASSERT_EQ(reference.matched_points.size(), static_cast<size_t>(reference.matches)) << reference.name;
+      for (const auto& inlier : reference.inlier_matches) {
+        EXPECT_NE(std::find(reference.matched_points.begin(), reference.matched_points.end(), inlier),
+                  reference.matched_points.end())
+            << reference.name;
+      }
+    }
     EXPECT_GE(result.num_inliers, 100);
     EXPECT_GT(result.timings.total_ms, 0);
   }
