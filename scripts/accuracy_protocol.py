@@ -11,8 +11,11 @@ Maps are built once per scene and scheme (OUT/maps) and reused by every solver a
 each run writes OUT/SCENE/SCHEME/SOLVER/seedK (eval's outputs). The summary (OUT/summary.md
 and OUT/summary.json) gives, per scene, scheme and solver, the recall per seed, its ratio
 to the originals' recall with the same solver and seed, the median position error and its
-ratio, and the share of queries localized by either pure solver that the combined
-`e5p1+lt` localizes.
+ratio, the share of queries localized by either pure solver that the combined
+`e5p1+lt` localizes, and the share of queries whose matches a pose stage can work with at
+all (eval's matching.json: some reference holds min_inliers matches that agree with the
+true poses beyond chance). Where that share is below the fine bar times the originals'
+recall, no pose stage can meet the bar on that scene: the summary marks it "out of reach".
 
 Lund has COLMAP pseudo ground truth in arbitrary units: its thresholds are the Strecha
 ones (metres) scaled by the ratio of the median distance between neighbouring cameras
@@ -74,7 +77,13 @@ def read_run(run_dir):
         "localized": {name for name, q in per_query.items() if q["localized"]},
         "median_position": metrics["median_position_error_m"],
         "queries": metrics["queries"],
+        "matchable_share": read_matchable_share(run_dir),
     }
+
+
+def read_matchable_share(run_dir):
+    matching = run_dir / "matching.json"
+    return json.loads(matching.read_text())["matchable_share"] if matching.exists() else None
 
 
 def ratio(value, reference):
@@ -86,8 +95,8 @@ def ratio(value, reference):
 
 
 def summarize(out, scenes, schemes, solvers, seeds):
-    rows, table = [], ["| scene | scheme | solver | seed | recall fine / coarse | of originals' | median pos. (x originals') | bars |",
-                       "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    rows, table = [], ["| scene | scheme | solver | seed | recall fine / coarse | of originals' | median pos. (x originals') | matchable | bars |",
+                       "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for scene in scenes:
         for scheme in schemes:
             for solver in solvers:
@@ -102,9 +111,13 @@ def summarize(out, scenes, schemes, solvers, seeds):
                     coarse = ratio(run["recall"][1], base["recall"][1]) if base else None
                     position = ratio(run["median_position"], base["median_position"]) if base else None
                     meets = None if fine is None or coarse is None else (fine >= BARS["fine"] and coarse >= BARS["coarse"])
+                    matchable = run["matchable_share"]
+                    reachable = (None if matchable is None or base is None
+                                 else matchable >= BARS["fine"] * base["recall"][0])
                     row = {"scene": scene, "scheme": scheme, "solver": solver, "seed": seed, "recall": run["recall"],
                            "share_of_original": [fine, coarse], "median_position": run["median_position"],
-                           "median_position_ratio": position, "meets_bars": meets}
+                           "median_position_ratio": position, "meets_bars": meets, "matchable_share": matchable,
+                           "fine_bar_reachable": reachable}
                     if solver == "e5p1+lt":
                         either = set()
                         for pure in ("e5p1", "lt"):
@@ -118,8 +131,8 @@ def summarize(out, scenes, schemes, solvers, seeds):
                         f"| {scene} | {scheme} | {solver} | {seed} | {run['recall'][0]:.3f} / {run['recall'][1]:.3f} | "
                         f"{fmt(fine)} / {fmt(coarse)} | "
                         f"{'inf' if run['median_position'] is None else format(run['median_position'], '.3f')} "
-                        f"({fmt(position)}) | "
-                        f"{'-' if meets is None else ('met' if meets else 'not met')} |")
+                        f"({fmt(position)}) | {fmt(matchable)} | "
+                        f"{'-' if meets is None else ('met' if meets else ('not met, out of reach' if reachable is False else 'not met'))} |")
     (out / "summary.json").write_text(json.dumps(rows, indent=2) + "\n")
     (out / "summary.md").write_text("\n".join(table) + "\n")
     print("\n".join(table))
