@@ -74,9 +74,13 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
   if (!matching.is_null()) {
     const int queries = matching["queries"].get<int>();
     const int failures = static_cast<int>(matching["matching_failures"].size());
+    const RecallThreshold finest = output.thresholds().front();
+    const nlohmann::json& localized = matching["matchable_localized"][finest.key()];
     std::printf("matching: %d/%d queries have no reference with %d matches that agree with the true poses within "
-                "%gpx beyond chance; no pose stage can be expected to localize them\n",
-                failures, queries, matching["min_inliers"].get<int>(), matching["max_epipolar_error_px"].get<double>());
+                "%gpx beyond chance (no pose stage can be expected to localize them); of the other %d, %d are "
+                "localized within (%gm,%g°)\n",
+                failures, queries, matching["min_inliers"].get<int>(), matching["max_epipolar_error_px"].get<double>(),
+                queries - failures, localized.get<int>(), finest.position_m, finest.orientation_deg);
   }
   const ConfidenceCurve confidence = confidence_curve_of(output);
   if (!confidence.kept_share.empty() && !confidence.thresholds.empty()) {

@@ -56,30 +56,35 @@ nlohmann::json matching_summary(const std::vector<QueryOutcome>& outcomes, const
                                 const std::vector<RecallThreshold>& thresholds, int min_inliers, double max_px) {
   int judged = 0;
   nlohmann::json failures = nlohmann::json::array();
-  std::vector<int> failures_localized(thresholds.size(), 0);
+  // Per threshold: localized within it, among the failures and among the rest.
+  std::vector<int> failures_localized(thresholds.size(), 0), matchable_localized(thresholds.size(), 0);
   for (size_t i = 0; i < outcomes.size() && i < details.size(); ++i) {
     const std::optional<double> best = best_reference_beyond_chance(details[i]);
     const bool judged_query = details[i].is_object() && details[i].contains("true_matches");
     if (!judged_query) continue;
     ++judged;
-    if (best && *best >= min_inliers) continue;
-    failures.push_back(outcomes[i].name);
+    const bool failure = !best || *best < min_inliers;
+    if (failure) failures.push_back(outcomes[i].name);
     for (size_t t = 0; t < thresholds.size(); ++t) {
       if (outcomes[i].position_error_m <= thresholds[t].position_m &&
           outcomes[i].orientation_error_deg <= thresholds[t].orientation_deg) {
-        ++failures_localized[t];
+        ++(failure ? failures_localized : matchable_localized)[t];
       }
     }
   }
   if (judged == 0) return nullptr;
-  nlohmann::json localized = nlohmann::json::object();
-  for (size_t t = 0; t < thresholds.size(); ++t) localized[thresholds[t].key()] = failures_localized[t];
+  const auto by_threshold = [&](const std::vector<int>& counts) {
+    nlohmann::json json = nlohmann::json::object();
+    for (size_t t = 0; t < thresholds.size(); ++t) json[thresholds[t].key()] = counts[t];
+    return json;
+  };
   return {{"max_epipolar_error_px", max_px},
           {"min_inliers", min_inliers},
           {"queries", judged},
           {"matching_failures", failures},
           {"matchable_share", static_cast<double>(judged - static_cast<int>(failures.size())) / judged},
-          {"failures_localized", localized}};
+          {"matchable_localized", by_threshold(matchable_localized)},
+          {"failures_localized", by_threshold(failures_localized)}};
 }
 
 std::optional<ReportTable> matching_table(const nlohmann::json& summary) {
@@ -94,6 +99,10 @@ std::optional<ReportTable> matching_table(const nlohmann::json& summary) {
   table.rows = {{fmt::format("with at least {} (the inliers a pose needs)", summary["min_inliers"].get<int>()),
                  fmt::format("{} / {}", queries - failures, queries)},
                 {"with fewer: matching failures", fmt::format("{} / {}", failures, queries)}};
+  for (const auto& [key, count] : summary["matchable_localized"].items()) {
+    table.rows.push_back({fmt::format("matchable, localized within {}", key),
+                          fmt::format("{} / {}", count.get<int>(), queries - failures)});
+  }
   for (const auto& [key, count] : summary["failures_localized"].items()) {
     table.rows.push_back({fmt::format("failures localized within {} anyway", key), fmt::format("{}", count.get<int>())});
   }

@@ -43,9 +43,11 @@ std::optional<double> best_reference_beyond_chance(const nlohmann::json& query_d
 // spread thinly over many references, each near its chance rate, give RANSAC nothing to
 // tell the true pose from the wrong ones by. {"max_epipolar_error_px", "min_inliers",
 // "queries" (judged), "matching_failures" (names), "matchable_share" (the rest, of all
-// judged: what a pose stage can be expected to localize at most), "failures_localized"
-// (per recall threshold key: failures localized within it all the same, which says how
-// strict a bound this is)}. Null when no query was judged.
+// judged: what a pose stage can be expected to localize at most), "matchable_localized"
+// (per recall threshold key: the other queries localized within it, which is what the pose
+// stage makes of what matching gave it), "failures_localized" (the same for the failures:
+// localized all the same, which says how strict a bound this is)}. Null when no query
+// was judged.
 nlohmann::json matching_summary(const std::vector<QueryOutcome>& outcomes, const std::vector<nlohmann::json>& details,
                                 const std::vector<RecallThreshold>& thresholds, int min_inliers, double max_px);
 

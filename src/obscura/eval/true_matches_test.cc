@@ -85,6 +85,9 @@ TEST(MatchingSummary, AQueryFailsWhenNoReferenceHoldsTheInliersAPoseNeeds) {
   // "thin" was localized 10 cm off: within (25 cm, 2°), not within (5 cm, 1°).
   EXPECT_EQ(summary["failures_localized"]["0.05m_1deg"], 0);
   EXPECT_EQ(summary["failures_localized"]["0.25m_2deg"], 1);
+  // "strong" is matchable and was localized on the spot.
+  EXPECT_EQ(summary["matchable_localized"]["0.05m_1deg"], 1);
+  EXPECT_EQ(summary["matchable_localized"]["0.25m_2deg"], 1);
   EXPECT_EQ(summary["min_inliers"], 12);
   EXPECT_DOUBLE_EQ(best_reference_beyond_chance(details[0]).value(), 37);
   EXPECT_FALSE(best_reference_beyond_chance(details[3]));
@@ -93,6 +96,7 @@ TEST(MatchingSummary, AQueryFailsWhenNoReferenceHoldsTheInliersAPoseNeeds) {
   ASSERT_TRUE(table);
   EXPECT_EQ(table->rows[0][1], "1 / 3");
   EXPECT_EQ(table->rows[1][1], "2 / 3");
+  EXPECT_EQ(table->rows[2][1], "1 / 1");
   EXPECT_TRUE(matching_summary(outcomes, {{{"inliers", 3}}}, thresholds, 12, 2.0).is_null());
   EXPECT_FALSE(matching_table(nullptr));
 }
