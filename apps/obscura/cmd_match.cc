@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "obscura/eval/accuracy.h"
+#include "obscura/eval/true_matches.h"
 #include "obscura/features/draw_matches.h"
 #include "obscura/features/epipolar_error.h"
 #include "obscura/features/extractor.h"
@@ -101,11 +102,21 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
   std::vector<MatchVerdict> verdicts;
   int consistent = 0;
   std::vector<double> consistent_errors;  // how precise the correct matches are
+  double chance_consistent = 0;           // as many as the same keypoints paired at random give
   if (!args.model.empty()) {
     const ColmapModel model = read_colmap_model(args.model);
     const ColmapImage& a = find_in_model(model, args.model, args.image_a);
     const ColmapImage& b = find_in_model(model, args.model, args.image_b);
     const EpipolarError epipolar(model.camera_of(a), a.cam_from_world, model.camera_of(b), b.cam_from_world);
+    InlierMatches matched_points;
+    for (const Match& match : matches) {
+      matched_points.emplace_back(features_a.keypoints[match.query].position(),
+                                  features_b.keypoints[match.reference].position());
+    }
+    if (const auto judged = true_matches(model.camera_of(a), a.cam_from_world, model.camera_of(b),
+                                         b.cam_from_world, matched_points, args.threshold)) {
+      chance_consistent = judged->by_chance;
+    }
     for (double distance : epipolar.match_distances(features_a, features_b, matches)) {
       const bool correct = distance < args.threshold;
       consistent += correct;
@@ -146,6 +157,7 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
       report["consistent"] = consistent;
       report["inconsistent"] = static_cast<int>(matches.size()) - consistent;
       report["consistent_fraction"] = matches.empty() ? 0.0 : static_cast<double>(consistent) / matches.size();
+      report["chance_consistent"] = chance_consistent;
       if (!consistent_errors.empty()) report["consistent_median_error_px"] = median_with_failures(consistent_errors);
     }
     std::printf("%s\n", report.dump(2).c_str());
@@ -158,9 +170,10 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
     }
     std::printf(")\n");
     if (!args.model.empty()) {
-      std::printf("%d consistent with the model's poses (Sampson error < %g px), %zu not (%.1f%%)\n",
+      std::printf("%d consistent with the model's poses (Sampson error < %g px), %zu not (%.1f%%); chance alone "
+                  "gives %.1f\n",
                   consistent, args.threshold, matches.size() - consistent,
-                  matches.empty() ? 0.0 : 100.0 * consistent / matches.size());
+                  matches.empty() ? 0.0 : 100.0 * consistent / matches.size(), chance_consistent);
     }
     std::printf("wrote %s\n", args.out.c_str());
     if (!args.export_dir.empty()) {

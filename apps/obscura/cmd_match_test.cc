@@ -43,6 +43,8 @@ TEST(MatchCommand, CountsGroundTruthConsistentMatchesAsJson) {
   EXPECT_GT(report["matches"].get<int>(), 200);
   EXPECT_EQ(report["consistent"].get<int>() + report["inconsistent"].get<int>(), report["matches"].get<int>());
   EXPECT_GT(report["consistent_fraction"].get<double>(), 0.9);
+  // The same keypoints paired at random would rarely lie on each other's epipolar lines.
+  EXPECT_LT(report["chance_consistent"].get<double>(), 0.1 * report["matches"].get<int>()) << report.dump(2);
   // Correct matches of original photos under laser-scanned poses are sub-pixel precise,
   // and none of them can be beyond the 2 px threshold that made them correct.
   const double median_error = report["consistent_median_error_px"].get<double>();
