@@ -33,9 +33,9 @@ std::optional<TrueMatches> true_matches(const Camera& query_camera, const Rigid3
   const size_t n = matches.size();
   if (n < 2) return result;
   for (int k = 1; k <= kChancePairings; ++k) {
-    // Shifts spread over the matches; 1 at least, never a multiple of n.
-    const size_t shift = std::max<size_t>(1, k * n / (kChancePairings + 1)) % n;
-    result.by_chance += count_within(geometry, matches, shift == 0 ? 1 : shift, max_px);
+    // Shifts spread over the matches: at least 1 and, as k <= kChancePairings, below n.
+    const size_t shift = std::max<size_t>(1, k * n / (kChancePairings + 1));
+    result.by_chance += count_within(geometry, matches, shift, max_px);
   }
   result.by_chance /= kChancePairings;
   return result;

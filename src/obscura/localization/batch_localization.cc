@@ -27,7 +27,10 @@ LocalizationResult localize_listed(const Localizer& localizer, const QueryImport
     query.image = read_image(options.images_dir / listed.name);
     imports.add_to(&query, localize);
     LocalizationResult result = localizer.localize(query, localize);
+    // A batch keeps every result: not the image, nor every match's pixels (up to 330 kB a
+    // query at 10 references), which only a judge holding the true poses reads.
     result.obfuscated_query.release();
+    for (ReferenceOutcome& reference : result.references) InlierMatches().swap(reference.matched_points);
     return result;
   } catch (const Error& error) {
     LocalizationResult result;

@@ -35,7 +35,8 @@ struct BatchLocalizationOptions {
 
 struct BatchQueryResult {
   std::string name;
-  // Without the obfuscated image (a batch keeps every result). An image that cannot be
+  // Without the obfuscated image and the matches' pixels (a batch keeps every result:
+  // ReferenceOutcome::matched_points is empty, the inliers stay). An image that cannot be
   // read or does not fit its camera is "not localized" with that reason.
   LocalizationResult result;
   std::optional<Rigid3d> written_pose;  // the pose, or with a fallback the top reference's

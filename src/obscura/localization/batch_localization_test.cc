@@ -58,6 +58,13 @@ TEST_F(BatchLocalizationTest, EveryQueryInListOrderWithTheTopReferencePoseWhenNo
   ASSERT_TRUE(results[0].result.localized) << results[0].result.reason;
   EXPECT_LT(center_distance(results[0].result.cam_from_world, scene.cam_from_world("0005.jpg")), 0.1);
   EXPECT_TRUE(results[0].fallback_reference.empty());
+  // Kept for every query of a batch: the inliers, not every match's pixels.
+  ASSERT_FALSE(results[0].result.references.empty());
+  for (const ReferenceOutcome& reference : results[0].result.references) {
+    EXPECT_TRUE(reference.matched_points.empty()) << reference.name;
+    EXPECT_GT(reference.matches, 0) << reference.name;
+  }
+  EXPECT_GT(results[0].result.num_inliers, 0);
   ASSERT_TRUE(results[0].written_pose);
   EXPECT_EQ(results[0].written_pose->translation, results[0].result.cam_from_world.translation);
 
