@@ -136,6 +136,27 @@ TEST_F(EvalCliTest, SegmentRefinementIsComparedAndBandwidthReported) {
   EXPECT_NE(read_file(dir_ / "merged" / "report.html").find("Matching judged by the true poses"), std::string::npos);
 }
 
+// A track check asking for more points than any query has rejects every pose; eval judges
+// those poses by the truth, and here they are right: the check, not matching, lost them.
+TEST_F(EvalCliTest, PosesTheTrackCheckRejectedAreJudgedByTheTruth) {
+  const fs::path out = dir_ / "rejected";
+  const auto run = run_command(cli_ + " eval" + scene_ + " --obfuscation canny --solver e5p1 --e5p1-min-tracks 100000 " +
+                               "--jobs 2 --out " + shell_quote(out.string()));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(metrics(out)["localized"], 0);
+  int judged = 0;
+  for (const nlohmann::json& query : metrics(out, "details.json")) {
+    if (!query.contains("rejected_pose_error")) continue;
+    ++judged;
+    EXPECT_LT(query["rejected_pose_error"]["position_error_m"].get<double>(), 0.25) << query.dump();
+  }
+  EXPECT_GE(judged, 3);
+  const nlohmann::json matching = metrics(out, "matching.json");
+  EXPECT_TRUE(matching["matching_failures"].empty()) << matching.dump(2);
+  EXPECT_EQ(matching["matchable_rejected"]["0.25m_2deg"], judged) << matching.dump(2);
+  EXPECT_EQ(matching["matchable_localized"]["0.25m_2deg"], 0);
+}
+
 // --map-model takes the map's poses from another model than the one queries are scored on.
 TEST_F(EvalCliTest, MapModelProvidesTheReferencePoses) {
   ColmapModel moved = read_colmap_model(dir_ / "model");

@@ -294,6 +294,12 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
       evaluated.details["nearest_reference"] = nearest->name;
       evaluated.details["nearest_reference_rank"] = nearest->rank;
     }
+    if (result.rejected_cam_from_world) {
+      const QueryOutcome rejected =
+          make_outcome(image.name, &*result.rejected_cam_from_world, image.cam_from_world, result.timings.total_ms);
+      evaluated.details["rejected_pose_error"] = {{"position_error_m", rejected.position_error_m},
+                                                  {"orientation_error_deg", rejected.orientation_error_deg}};
+    }
     if (result.unrefined_cam_from_world) {
       const QueryOutcome before =
           make_outcome(image.name, &*result.unrefined_cam_from_world, image.cam_from_world, result.timings.total_ms);

@@ -56,8 +56,10 @@ nlohmann::json matching_summary(const std::vector<QueryOutcome>& outcomes, const
                                 const std::vector<RecallThreshold>& thresholds, int min_inliers, double max_px) {
   int judged = 0;
   nlohmann::json failures = nlohmann::json::array();
-  // Per threshold: localized within it, among the failures and among the rest.
-  std::vector<int> failures_localized(thresholds.size(), 0), matchable_localized(thresholds.size(), 0);
+  // Per threshold: localized within it, among the failures and among the rest; and the
+  // rest not localized whose pose the track check rejected within it.
+  std::vector<int> failures_localized(thresholds.size(), 0), matchable_localized(thresholds.size(), 0),
+      matchable_rejected(thresholds.size(), 0);
   for (size_t i = 0; i < outcomes.size() && i < details.size(); ++i) {
     const std::optional<double> best = best_reference_beyond_chance(details[i]);
     const bool judged_query = details[i].is_object() && details[i].contains("true_matches");
@@ -65,10 +67,16 @@ nlohmann::json matching_summary(const std::vector<QueryOutcome>& outcomes, const
     ++judged;
     const bool failure = !best || *best < min_inliers;
     if (failure) failures.push_back(outcomes[i].name);
+    const nlohmann::json rejected = details[i].value("rejected_pose_error", nlohmann::json());
     for (size_t t = 0; t < thresholds.size(); ++t) {
       if (outcomes[i].position_error_m <= thresholds[t].position_m &&
           outcomes[i].orientation_error_deg <= thresholds[t].orientation_deg) {
         ++(failure ? failures_localized : matchable_localized)[t];
+      }
+      if (!failure && !outcomes[i].localized && rejected.is_object() &&
+          rejected["position_error_m"].get<double>() <= thresholds[t].position_m &&
+          rejected["orientation_error_deg"].get<double>() <= thresholds[t].orientation_deg) {
+        ++matchable_rejected[t];
       }
     }
   }
@@ -84,6 +92,7 @@ nlohmann::json matching_summary(const std::vector<QueryOutcome>& outcomes, const
           {"matching_failures", failures},
           {"matchable_share", static_cast<double>(judged - static_cast<int>(failures.size())) / judged},
           {"matchable_localized", by_threshold(matchable_localized)},
+          {"matchable_rejected", by_threshold(matchable_rejected)},
           {"failures_localized", by_threshold(failures_localized)}};
 }
 
@@ -102,6 +111,10 @@ std::optional<ReportTable> matching_table(const nlohmann::json& summary) {
   for (const auto& [key, count] : summary["matchable_localized"].items()) {
     table.rows.push_back({fmt::format("matchable, localized within {}", key),
                           fmt::format("{} / {}", count.get<int>(), queries - failures)});
+  }
+  for (const auto& [key, count] : summary["matchable_rejected"].items()) {
+    table.rows.push_back({fmt::format("matchable, not localized: the track check rejected a pose within {}", key),
+                          fmt::format("{}", count.get<int>())});
   }
   for (const auto& [key, count] : summary["failures_localized"].items()) {
     table.rows.push_back({fmt::format("failures localized within {} anyway", key), fmt::format("{}", count.get<int>())});

@@ -45,7 +45,9 @@ std::optional<double> best_reference_beyond_chance(const nlohmann::json& query_d
 // "queries" (judged), "matching_failures" (names), "matchable_share" (the rest, of all
 // judged: what a pose stage can be expected to localize at most), "matchable_localized"
 // (per recall threshold key: the other queries localized within it, which is what the pose
-// stage makes of what matching gave it), "failures_localized" (the same for the failures:
+// stage makes of what matching gave it), "matchable_rejected" (per key: the other queries
+// not localized whose details hold a "rejected_pose_error" within it: right poses the track
+// check threw away), "failures_localized" (the same as matchable_localized for the failures:
 // localized all the same, which says how strict a bound this is)}. Null when no query
 // was judged.
 nlohmann::json matching_summary(const std::vector<QueryOutcome>& outcomes, const std::vector<nlohmann::json>& details,

@@ -72,16 +72,23 @@ TEST(MatchingSummary, AQueryFailsWhenNoReferenceHoldsTheInliersAPoseNeeds) {
                                         make_outcome("thin", &off_10cm, truth, 0),
                                         make_outcome("chance", nullptr, truth, 0),
                                         make_outcome("unjudged", nullptr, truth, 0)};
+  outcomes.push_back(make_outcome("rejected", nullptr, truth, 0));
   std::vector<nlohmann::json> details = {
       {{"true_matches", 45}, {"references", {reference(40, 3), reference(5, 2)}}},
       // 19 beyond chance in all, but 9 and 10 per reference: spread too thin.
       {{"true_matches", 22}, {"references", {reference(10, 1), reference(12, 2)}}},
       {{"true_matches", 14}, {"references", {reference(14, 13.5)}}},
-      {{"inliers", 3}}};
+      {{"inliers", 3}},
+      // Matchable, not localized: the check rejected a pose 3 cm and 0.5° off.
+      {{"true_matches", 30},
+       {"references", {reference(30, 2)}},
+       {"rejected_pose_error", {{"position_error_m", 0.03}, {"orientation_error_deg", 0.5}}}}};
   const nlohmann::json summary = matching_summary(outcomes, details, thresholds, 12, 2.0);
-  EXPECT_EQ(summary["queries"], 3);
+  EXPECT_EQ(summary["queries"], 4);
   EXPECT_EQ(summary["matching_failures"], (nlohmann::json{"thin", "chance"}));
-  EXPECT_NEAR(summary["matchable_share"].get<double>(), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(summary["matchable_share"].get<double>(), 2.0 / 4, 1e-12);
+  EXPECT_EQ(summary["matchable_rejected"]["0.05m_1deg"], 1);
+  EXPECT_EQ(summary["matchable_rejected"]["0.25m_2deg"], 1);
   // "thin" was localized 10 cm off: within (25 cm, 2°), not within (5 cm, 1°).
   EXPECT_EQ(summary["failures_localized"]["0.05m_1deg"], 0);
   EXPECT_EQ(summary["failures_localized"]["0.25m_2deg"], 1);
@@ -94,9 +101,9 @@ TEST(MatchingSummary, AQueryFailsWhenNoReferenceHoldsTheInliersAPoseNeeds) {
 
   const auto table = matching_table(summary);
   ASSERT_TRUE(table);
-  EXPECT_EQ(table->rows[0][1], "1 / 3");
-  EXPECT_EQ(table->rows[1][1], "2 / 3");
-  EXPECT_EQ(table->rows[2][1], "1 / 1");
+  EXPECT_EQ(table->rows[0][1], "2 / 4");
+  EXPECT_EQ(table->rows[1][1], "2 / 4");
+  EXPECT_EQ(table->rows[2][1], "1 / 2");
   EXPECT_TRUE(matching_summary(outcomes, {{{"inliers", 3}}}, thresholds, 12, 2.0).is_null());
   EXPECT_FALSE(matching_table(nullptr));
 }

@@ -107,6 +107,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     // Matches seen in one reference only: the scale rests on a handful of matches.
     if (check.min_agreement <= 0) return checked;
     pose.localized = false;
+    pose.rejected_by_track_check = true;
     pose.reason = fmt::format("pose rejected: only {} query points triangulated from the references (need {})",
                               points.size(), check.min_tracks);
     return checked;
@@ -123,6 +124,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
   record_track_agreement(agreement, &pose);
   if (check.min_agreement > 0 && !passes_track_check(agreement, check)) {
     pose.localized = false;
+    pose.rejected_by_track_check = true;
     pose.reason = rejection_reason(agreement, counting.min_epipolar_plane_angle_deg, options);
     return checked;
   }

@@ -69,6 +69,9 @@ struct LocalizationResult {
   std::vector<std::string> retrieved;
   StageTimings timings;
   cv::Mat obfuscated_query;      // the image the query was matched as
+  // Not localized because the track check rejected E5+1's pose: that pose, for judging the
+  // check against ground truth (eval's rejected_pose_error). Not an answer.
+  std::optional<Rigid3d> rejected_cam_from_world;
   // With a refinement: the pose before it (equal to cam_from_world when the refinement
   // found too little to work with), and what it used.
   std::optional<Rigid3d> unrefined_cam_from_world;

@@ -126,6 +126,7 @@ std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Fea
 
 void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, LocalizationResult* result) {
   result->localized = pose.localized;
+  if (!pose.localized && pose.rejected_by_track_check) result->rejected_cam_from_world = pose.cam_from_world;
   result->reason = pose.reason;
   result->cam_from_world = pose.cam_from_world;
   result->num_inliers = pose.num_inliers;

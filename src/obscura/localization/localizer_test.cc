@@ -213,6 +213,16 @@ TEST_F(LocalizerTest, E5p1PosesWithoutEnoughTriangulatedPointsAreRejected) {
   const LocalizationResult result = canny.localize(query("0004.jpg"), options);
   EXPECT_FALSE(result.localized);
   EXPECT_NE(result.reason.find("pose rejected"), std::string::npos) << result.reason;
+  // The rejected pose is kept for judging the check: here a right pose, rejected only for
+  // the impossible number of points asked for.
+  ASSERT_TRUE(result.rejected_cam_from_world);
+  EXPECT_LT(center_distance(*result.rejected_cam_from_world, truth_), 0.1);
+
+  // A localized query has none.
+  options.track_check.min_tracks = 10;
+  const LocalizationResult accepted = canny.localize(query("0004.jpg"), options);
+  ASSERT_TRUE(accepted.localized) << accepted.reason;
+  EXPECT_FALSE(accepted.rejected_cam_from_world);
 }
 
 // A tight E5+1 threshold leaves few inliers, and demanding more triangulated points than

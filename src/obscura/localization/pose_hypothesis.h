@@ -21,6 +21,9 @@ struct PoseHypothesis {
   bool localized = false;
   std::string reason;  // why not, when !localized
   Rigid3d cam_from_world;
+  // E5+1 found a pose and the track check rejected it; cam_from_world is the pose it
+  // checked (for judging the check against ground truth, never for answering).
+  bool rejected_by_track_check = false;
   int num_inliers = 0;
   RansacStatistics ransac;  // of the estimator that gave the pose (or failed last)
   PoseSolver solver = PoseSolver::kE5p1;  // which solver gave the pose (kE5p1 or kLocalTriangulation)
