@@ -108,13 +108,8 @@ void run(const MatchArguments& args, const GlobalOptions& global) {
     const ColmapImage& a = find_in_model(model, args.model, args.image_a);
     const ColmapImage& b = find_in_model(model, args.model, args.image_b);
     const EpipolarError epipolar(model.camera_of(a), a.cam_from_world, model.camera_of(b), b.cam_from_world);
-    InlierMatches matched_points;
-    for (const Match& match : matches) {
-      matched_points.emplace_back(features_a.keypoints[match.query].position(),
-                                  features_b.keypoints[match.reference].position());
-    }
-    if (const auto judged = true_matches(model.camera_of(a), a.cam_from_world, model.camera_of(b),
-                                         b.cam_from_world, matched_points, args.threshold)) {
+    if (const auto judged = true_matches(model.camera_of(a), a.cam_from_world, model.camera_of(b), b.cam_from_world,
+                                         matched_pixels(features_a, features_b, matches), args.threshold)) {
       chance_consistent = judged->by_chance;
     }
     for (double distance : epipolar.match_distances(features_a, features_b, matches)) {

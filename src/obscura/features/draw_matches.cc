@@ -23,13 +23,7 @@ cv::Mat draw_matches(const cv::Mat& image_a, const Features& features_a, const c
                      const Features& features_b, const std::vector<Match>& matches,
                      const std::vector<MatchVerdict>& verdicts, int max_width) {
   check_matches(matches, features_a.size(), features_b.size(), "draw_matches");
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> points;
-  points.reserve(matches.size());
-  for (const Match& match : matches) {
-    points.emplace_back(features_a.keypoints[match.query].position(),
-                        features_b.keypoints[match.reference].position());
-  }
-  return draw_matched_points(image_a, image_b, points, verdicts, max_width);
+  return draw_matched_points(image_a, image_b, matched_pixels(features_a, features_b, matches), verdicts, max_width);
 }
 
 cv::Mat draw_matched_points(const cv::Mat& image_a, const cv::Mat& image_b,

@@ -69,6 +69,17 @@ void check_matches(const std::vector<Match>& matches, size_t query_size,
   }
 }
 
+std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> matched_pixels(const Features& query,
+                                                                        const Features& reference,
+                                                                        const std::vector<Match>& matches) {
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pixels;
+  pixels.reserve(matches.size());
+  for (const Match& match : matches) {
+    pixels.emplace_back(query.keypoints[match.query].position(), reference.keypoints[match.reference].position());
+  }
+  return pixels;
+}
+
 void keep_most_confident(std::vector<Match>& matches, int n) {
   std::stable_sort(matches.begin(), matches.end(),
                    [](const Match& a, const Match& b) { return a.confidence > b.confidence; });

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,6 +65,11 @@ struct Match {
 // reference_size).
 void check_matches(const std::vector<Match>& matches, size_t query_size,
                    size_t reference_size, const std::string& context);
+
+// Each match as the pixel positions of its two keypoints (query, reference), in order.
+std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> matched_pixels(const Features& query,
+                                                                        const Features& reference,
+                                                                        const std::vector<Match>& matches);
 
 // Keeps the `n` most confident matches (all when n <= 0 or fewer), most confident first;
 // ties keep their input order so the result is deterministic.

@@ -49,6 +49,19 @@ cv::Mat texture(int width, int height, uint64_t seed) {
   return image;
 }
 
+TEST(Matches, AsPixelsKeepTheirOrderAndTheirKeypointsPositions) {
+  Features query, reference;
+  query.keypoints = {{1.5f, 2.5f}, {10, 20}};
+  reference.keypoints = {{100, 200}, {3, 4}, {7.25f, 8}};
+  const auto pixels = matched_pixels(query, reference, {{1, 2, 0.9f}, {0, 1, 0.5f}});
+  ASSERT_EQ(pixels.size(), 2u);
+  EXPECT_EQ(pixels[0].first, Eigen::Vector2d(10, 20));
+  EXPECT_EQ(pixels[0].second, Eigen::Vector2d(7.25, 8));
+  EXPECT_EQ(pixels[1].first, Eigen::Vector2d(1.5, 2.5));
+  EXPECT_EQ(pixels[1].second, Eigen::Vector2d(3, 4));
+  EXPECT_TRUE(matched_pixels(query, reference, {}).empty());
+}
+
 TEST(KeypointSelection, KeepsTheStrongestAndSpreadsThemOnRequest) {
   std::vector<Keypoint> keypoints;
   // 100 strong keypoints crowd the top-left corner, 100 weaker ones cover the image.

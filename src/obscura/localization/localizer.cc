@@ -106,12 +106,7 @@ std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Fea
     outcome.verified_inliers = candidate.verification.num_inliers;
     outcome.median_parallax_deg = candidate.verification.median_parallax_deg;
     outcome.matches = static_cast<int>(candidate.matches.size());
-    const Features& reference_features = map.references[candidate.reference].features;
-    outcome.matched_points.reserve(candidate.matches.size());
-    for (const Match& match : candidate.matches) {
-      outcome.matched_points.emplace_back(features.keypoints[match.query].position(),
-                                          reference_features.keypoints[match.reference].position());
-    }
+    outcome.matched_points = matched_pixels(features, map.references[candidate.reference].features, candidate.matches);
     if (c < solved.pose.inlier_matches.size()) outcome.inlier_matches = solved.pose.inlier_matches[c];
     outcome.inliers = static_cast<int>(outcome.inlier_matches.size());
     outcomes.push_back(std::move(outcome));
