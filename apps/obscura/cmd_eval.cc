@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "localize_options.h"
 #include "obscura/eval/evaluation.h"
+#include "obscura/eval/uncertainty_calibration.h"
 #include "obscura/util/error.h"
 #include "obscura/util/resources.h"
 #include "progress.h"
@@ -81,6 +82,13 @@ void print_table(const EvaluationOutput& output, const std::string& out) {
                 "localized within (%gm,%g°)\n",
                 failures, queries, matching["min_inliers"].get<int>(), matching["max_epipolar_error_px"].get<double>(),
                 queries - failures, localized.get<int>(), finest.position_m, finest.orientation_deg);
+  }
+  const nlohmann::json uncertainty = uncertainty_json(output);
+  if (!uncertainty.is_null()) {
+    std::printf("uncertainty: the 95%% ellipsoids of %d poses' covariances hold %.0f%% of the true centres "
+                "(calibrated: 95%%); median squared Mahalanobis distance %.2f (calibrated: %.2f)\n",
+                uncertainty["poses"].get<int>(), 100 * uncertainty["within_95_ellipsoid"].get<double>(),
+                uncertainty["median_mahalanobis2"].get<double>(), kChiSquare3Median);
   }
   const ConfidenceCurve confidence = confidence_curve_of(output);
   if (!confidence.kept_share.empty() && !confidence.thresholds.empty()) {

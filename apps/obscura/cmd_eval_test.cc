@@ -81,6 +81,16 @@ TEST_F(EvalCliTest, LeaveOneOutWritesResultsMetricsAndReport) {
       EXPECT_LT(reference["chance_matches"].get<double>(), 0.1 * reference["matches"].get<int>()) << reference.dump();
     }
   }
+  // Every localized pose carries its covariance, judged by the true centre.
+  const nlohmann::json uncertainty = metrics(out, "uncertainty.json");
+  EXPECT_EQ(uncertainty["poses"], m["localized"]);
+  EXPECT_GT(uncertainty["median_mahalanobis2"].get<double>(), 0);
+  EXPECT_NE(run.output.find("uncertainty: the 95% ellipsoids of"), std::string::npos) << run.output;
+  for (const nlohmann::json& query : metrics(out, "details.json")) {
+    if (!query.contains("confidence")) continue;  // not localized
+    EXPECT_GT(query["uncertainty"]["position_sigma"].get<double>(), 0) << query.dump();
+    EXPECT_GE(query["uncertainty_error"]["position_mahalanobis2"].get<double>(), 0) << query.dump();
+  }
   EXPECT_EQ(m["queries"], 4);
   // Four views spanning 3 m of the facade: every query localizes to a few centimetres.
   EXPECT_GE(m["recall"]["0.05m_1deg"].get<double>(), 0.75) << m.dump(2);

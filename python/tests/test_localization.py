@@ -45,6 +45,11 @@ def test_localize_equals_the_cli_and_the_ground_truth(fountain_map, fountain, cl
     assert [r.name for r in result.references] == [r["name"] for r in expected["references"]]
     assert set(result.timings) >= {"extract_ms", "match_ms", "pose_ms", "total_ms"}
     assert result.timings["total_ms"] > 0
+    # The covariance is the CLI's, in the same parametrization.
+    assert result.uncertainty is not None
+    np.testing.assert_allclose(result.uncertainty.covariance, expected["uncertainty"]["covariance"], rtol=1e-9)
+    assert result.uncertainty.position_sigma == pytest.approx(expected["uncertainty"]["position_sigma"], rel=1e-9)
+    assert result.uncertainty.num_points == expected["uncertainty"]["points"]
     # Ground truth: the original images localize to a few centimetres.
     truth = obscura.Rigid3d(qvec, tvec)
     assert obscura.center_distance(result.pose, truth) < 0.05

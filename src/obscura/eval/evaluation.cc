@@ -8,6 +8,7 @@
 #include "obscura/eval/bandwidth.h"
 #include "obscura/eval/retrieval_accuracy.h"
 #include "obscura/eval/true_matches.h"
+#include "obscura/eval/uncertainty_calibration.h"
 #include "obscura/features/draw_matches.h"
 #include "obscura/features/feature_cache.h"
 #include "obscura/io/colmap_model.h"
@@ -294,6 +295,10 @@ EvaluationOutput run_evaluation(const EvaluationOptions& options, const fs::path
       evaluated.details["nearest_reference"] = nearest->name;
       evaluated.details["nearest_reference_rank"] = nearest->rank;
     }
+    if (result.localized && result.uncertainty) {
+      evaluated.details["uncertainty_error"] =
+          uncertainty_error_json(*result.uncertainty, result.cam_from_world, image.cam_from_world);
+    }
     if (result.rejected_cam_from_world) {
       const QueryOutcome rejected =
           make_outcome(image.name, &*result.rejected_cam_from_world, image.cam_from_world, result.timings.total_ms);
@@ -369,6 +374,7 @@ void write_evaluation_report(const fs::path& out_dir, const EvaluationOutput& ou
   if (!refinement.is_null()) input.tables.push_back(refinement_table(refinement));
   if (auto table = retrieval_table(retrieval_json(output))) input.tables.push_back(std::move(*table));
   if (auto table = matching_table(matching_json(output))) input.tables.push_back(std::move(*table));
+  if (auto table = uncertainty_table(uncertainty_json(output))) input.tables.push_back(std::move(*table));
   if (auto table = bandwidth_table(bandwidth_json(output))) input.tables.push_back(std::move(*table));
   const ConfidenceCurve confidence = confidence_curve_of(output);
   if (!confidence.kept_share.empty() && !confidence.thresholds.empty()) {

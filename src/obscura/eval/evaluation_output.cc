@@ -8,6 +8,7 @@
 #include "obscura/eval/bandwidth.h"
 #include "obscura/eval/retrieval_accuracy.h"
 #include "obscura/eval/true_matches.h"
+#include "obscura/eval/uncertainty_calibration.h"
 #include "obscura/localization/localize_options.h"
 #include "obscura/io/pose_file.h"
 #include "obscura/util/atomic_file.h"
@@ -105,6 +106,12 @@ nlohmann::json matching_json(const EvaluationOutput& output) {
                           localize.value("max_epipolar_error_px", defaults.max_epipolar_error_px));
 }
 
+nlohmann::json uncertainty_json(const EvaluationOutput& output) {
+  std::vector<nlohmann::json> details;
+  for (const EvaluatedQuery& query : output.queries) details.push_back(query.details);
+  return uncertainty_calibration(details);
+}
+
 ConfidenceCurve confidence_curve_of(const EvaluationOutput& output) {
   std::vector<QueryOutcome> outcomes;
   std::vector<double> confidences;
@@ -160,6 +167,8 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
   if (!retrieval.is_null()) write_file_atomic(dir / "retrieval.json", retrieval.dump(2) + "\n");
   const nlohmann::json matching = matching_json(output);
   if (!matching.is_null()) write_file_atomic(dir / "matching.json", matching.dump(2) + "\n");
+  const nlohmann::json uncertainty = uncertainty_json(output);
+  if (!uncertainty.is_null()) write_file_atomic(dir / "uncertainty.json", uncertainty.dump(2) + "\n");
   const nlohmann::json confidence = confidence_calibration_json(confidence_curve_of(output));
   if (!confidence.is_null()) write_file_atomic(dir / "confidence.json", confidence.dump(2) + "\n");
   const nlohmann::json timings = stage_timings_json(output);
@@ -168,7 +177,7 @@ void write_evaluation(const fs::path& dir, const EvaluationOutput& output) {
 
 std::vector<std::string> evaluation_file_names() {
   return {"results.txt", "metrics.json", "details.json", "bandwidth.json", "refinement.json", "retrieval.json",
-          "confidence.json", "timings.json", "matching.json"};
+          "confidence.json", "timings.json", "matching.json", "uncertainty.json"};
 }
 
 EvaluationOutput read_evaluation(const fs::path& dir) {

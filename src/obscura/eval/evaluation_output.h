@@ -52,6 +52,9 @@ nlohmann::json retrieval_json(const EvaluationOutput& output);
 // threshold and count of the configuration's localizer (its defaults where absent).
 nlohmann::json matching_json(const EvaluationOutput& output);
 
+// uncertainty_calibration (eval/uncertainty_calibration.h) over the queries' details.
+nlohmann::json uncertainty_json(const EvaluationOutput& output);
+
 // The calibration of the queries' "confidence" (details; 0 where absent, as for a query
 // not localized): confidence_calibration.h.
 ConfidenceCurve confidence_curve_of(const EvaluationOutput& output);
@@ -63,8 +66,9 @@ nlohmann::json stage_timings_json(const EvaluationOutput& output);
 // Writes DIR/results.txt (hloc format, localized queries only), DIR/metrics.json,
 // DIR/details.json (per query: reason, retrieval, inliers, timings) and, when not null,
 // DIR/bandwidth.json (bandwidth_json), DIR/refinement.json (refinement_summary) and
-// DIR/retrieval.json (retrieval_json), DIR/matching.json (matching_json) and
-// DIR/timings.json (stage_timings_json), each atomically.
+// DIR/retrieval.json (retrieval_json), DIR/matching.json (matching_json),
+// DIR/uncertainty.json (uncertainty_json) and DIR/timings.json (stage_timings_json), each
+// atomically.
 void write_evaluation(const std::filesystem::path& dir, const EvaluationOutput& output);
 // The names of every file write_evaluation may write.
 std::vector<std::string> evaluation_file_names();

@@ -31,6 +31,26 @@ nlohmann::json reference_to_json(const ReferenceOutcome& reference) {
   return json;
 }
 
+nlohmann::json matrix_rows(const Eigen::MatrixXd& matrix) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < matrix.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < matrix.cols(); ++c) row.push_back(matrix(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::json uncertainty_to_json(const PoseUncertainty& uncertainty) {
+  const Eigen::Vector3d direction = uncertainty.least_determined_direction();
+  return {{"position_sigma", uncertainty.position_sigma()},
+          {"orientation_sigma_deg", uncertainty.orientation_sigma_deg()},
+          {"least_determined_direction", {direction.x(), direction.y(), direction.z()}},
+          {"pixel_sigma", uncertainty.pixel_sigma},
+          {"points", uncertainty.num_points},
+          {"covariance", matrix_rows(uncertainty.covariance)}};
+}
+
 }  // namespace
 
 nlohmann::json pose_to_json(const Rigid3d& pose) {
@@ -89,6 +109,7 @@ nlohmann::json localization_result_to_json(const LocalizationResult& result) {
     json["pose"] = pose_to_json(result.cam_from_world);
     json["solver"] = pose_solver_name(result.solver);
     json["confidence"] = result.confidence;
+    if (result.uncertainty) json["uncertainty"] = uncertainty_to_json(*result.uncertainty);
   } else {
     json["reason"] = result.reason;
   }

@@ -57,6 +57,10 @@ struct LocalizationResult {
   RansacStatistics ransac;       // of the pose estimator that gave the pose, or failed last
   PoseSolver solver = PoseSolver::kE5p1;  // which solver gave the pose (e5p1 or lt)
   double confidence = 0;         // pose_confidence.h: in [0, 1], 0 when not localized
+  // The pose's covariance from the points it was estimated from (pose_uncertainty.h).
+  // Nothing when not localized, without such points, or after a segment refinement moved
+  // the pose (it describes the points' pose, not the refined one).
+  std::optional<PoseUncertainty> uncertainty;
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
   int num_tracks_checked = 0;    // the track check's points (see PoseHypothesis)
   int num_tracks_agreeing = 0;   // of those, the ones the pose reprojects

@@ -128,6 +128,7 @@ void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, Loc
   result->ransac = pose.ransac;
   result->solver = pose.solver;
   result->confidence = pose_confidence(pose, options.track_check);
+  if (pose.localized) result->uncertainty = pose.uncertainty;
   result->num_points3D = pose.num_points3D;
   result->num_tracks_checked = pose.num_tracks_checked;
   result->num_tracks_agreeing = pose.num_tracks_agreeing;
@@ -282,6 +283,7 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
     result.unrefined_cam_from_world = solved.pose.cam_from_world;
     result.cam_from_world = refined.cam_from_world;
     result.refinement = refined.report;
+    if (refined.report.applied) result.uncertainty.reset();
     timings.pose_ms += clock.lap_ms();
   }
   timings.total_ms = clock.total_ms();

@@ -92,7 +92,29 @@ TEST_F(LocalizerTest, BothSolversLocalizeALeftOutReference) {
     }
     EXPECT_GE(result.num_inliers, 100);
     EXPECT_GT(result.timings.total_ms, 0);
+    // The pose's covariance from the points it was estimated from.
+    ASSERT_TRUE(result.uncertainty) << pose_solver_name(solver);
+    EXPECT_GE(result.uncertainty->num_points, 10);
+    EXPECT_GT(result.uncertainty->pixel_sigma, 0.05);
+    EXPECT_LT(result.uncertainty->pixel_sigma, 2.0);
+    EXPECT_GT(result.uncertainty->position_sigma(), 0);
+    EXPECT_LT(result.uncertainty->position_sigma(), 0.05);
+    const nlohmann::json json = localization_result_to_json(result)["uncertainty"];
+    EXPECT_DOUBLE_EQ(json["position_sigma"].get<double>(), result.uncertainty->position_sigma());
+    ASSERT_EQ(json["covariance"].size(), 6u);
+    EXPECT_EQ(json["covariance"][5].size(), 6u);
   }
+}
+
+// Keypoints on segment borders are less precise than on the photo: the residuals say so,
+// and the pose's covariance grows with them.
+TEST_F(LocalizerTest, TheUncertaintyFollowsThePrecisionOfTheKeypoints) {
+  const LocalizationResult original = localizer("original").localize(query("0004.jpg"), {});
+  const LocalizationResult segment = localizer("segment").localize(query("0004.jpg"), {});
+  ASSERT_TRUE(original.localized && segment.localized) << original.reason << segment.reason;
+  ASSERT_TRUE(original.uncertainty && segment.uncertainty);
+  EXPECT_GT(segment.uncertainty->pixel_sigma, 1.5 * original.uncertainty->pixel_sigma);
+  EXPECT_GT(segment.uncertainty->position_sigma(), original.uncertainty->position_sigma());
 }
 
 // fountain-P11 was shot along one path, so the two references nearest 0004 are
@@ -472,12 +494,15 @@ TEST_F(LocalizerTest, SegmentRefinementUsesCentroidMatchesOfStoredLabelMaps) {
     EXPECT_GT(center_distance(result.cam_from_world, *result.unrefined_cam_from_world), 0);
     EXPECT_LT(center_distance(result.cam_from_world, truth_), alone ? 0.6 : 0.1) << pose_refinement_name(refine);
     EXPECT_LT(rotation_distance_deg(result.cam_from_world, truth_), alone ? 4.0 : 1.0) << pose_refinement_name(refine);
+    // The covariance was of the points' pose, which the refinement moved.
+    EXPECT_FALSE(result.uncertainty) << pose_refinement_name(refine);
   }
 
   // Without refinement nothing about it is reported.
   const LocalizationResult plain = segment.localize(query("0004.jpg"), {});
   EXPECT_FALSE(plain.unrefined_cam_from_world.has_value());
   EXPECT_FALSE(localization_result_to_json(plain).contains("refinement"));
+  EXPECT_TRUE(plain.uncertainty);
 }
 
 TEST_F(LocalizerTest, SegmentRefinementWithoutSegmentsIsSkippedWithAReason) {

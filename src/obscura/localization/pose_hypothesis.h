@@ -10,6 +10,7 @@
 #include "obscura/estimators/ransac_options.h"
 #include "obscura/geometry/rigid3d.h"
 #include "obscura/localization/localize_options.h"
+#include "obscura/localization/pose_uncertainty.h"
 
 namespace obscura {
 
@@ -39,6 +40,9 @@ struct PoseHypothesis {
   // completed tracks count only the points that can test the pose).
   bool tracks_pass_check = false;
   bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
+  // How precisely the points the pose was estimated from place it (pose_uncertainty.h);
+  // nothing without such points (E5+1 without the track check).
+  std::optional<PoseUncertainty> uncertainty;
   std::string solver_fallback;  // "lt (e5p1: why it failed)" when LT gave the pose for e5p1+lt
   // Per reference given to the stage, in that order.
   std::vector<InlierMatches> inlier_matches;
