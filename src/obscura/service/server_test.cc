@@ -45,6 +45,12 @@ TEST_F(ServerTest, PosesEqualTheLibraryForTheSameInputsAndSeed) {
       EXPECT_EQ(reply.body["inliers"], expected["inliers"]) << name;
       if (expected["localized"]) {
         EXPECT_TRUE(same_pose(reply.body["pose"], expected["pose"])) << name << reply.body["pose"].dump();
+        // The answer carries the pose's covariance, as the library computes it.
+        ASSERT_TRUE(reply.body.contains("uncertainty")) << reply.body.dump();
+        EXPECT_NEAR(reply.body["uncertainty"]["position_sigma"].get<double>(),
+                    expected["uncertainty"]["position_sigma"].get<double>(),
+                    1e-9 * expected["uncertainty"]["position_sigma"].get<double>())
+            << name;
         ++localized;
       }
     }
