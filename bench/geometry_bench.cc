@@ -12,6 +12,7 @@
 #include "obscura/estimators/relative_pose.h"
 #include "obscura/estimators/semi_generalized_pose.h"
 #include "obscura/geometry/synthetic.h"
+#include "obscura/localization/pose_uncertainty.h"
 #include "obscura/solvers/e5p1.h"
 #include "obscura/solvers/essential_5pt.h"
 #include "obscura/solvers/essential_decomposition.h"
@@ -227,6 +228,44 @@ void BM_P3PRansac(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_P3PRansac)->Unit(benchmark::kMillisecond);
+
+// The covariance of a pose from 300 points, each triangulated from three references
+// (pose_uncertainty.h): what every answered pose adds to the P3P LO-RANSAC above.
+void BM_PoseUncertainty(benchmark::State& state) {
+  Random random(5);
+  const PoseMatrix query_matrix = random_view(random);
+  std::vector<Rigid3d> reference_poses;
+  for (int r = 0; r < 3; ++r) {
+    const PoseMatrix view = random_view(random);
+    reference_poses.emplace_back(view.R, view.t);
+  }
+  std::vector<PosedReference> references;
+  for (const Rigid3d& pose : reference_poses) references.push_back({&kCamera, pose});
+  std::vector<QueryPoint3D> points;
+  while (points.size() < 300) {
+    const Eigen::Vector3d X(random.uniform(-5, 5), random.uniform(-2, 2), random.uniform(-2, 2));
+    QueryPoint3D point;
+    point.point = X;
+    bool seen = project(query_matrix, X, &point.query_point);
+    for (int r = 0; r < 3 && seen; ++r) {
+      Eigen::Vector2d pixel;
+      const PoseMatrix view(reference_poses[r].rotation_matrix(), reference_poses[r].translation);
+      seen = project(view, X, &pixel);
+      point.references.push_back(r);
+      point.reference_points.push_back(pixel + Eigen::Vector2d(random.normal(), random.normal()));
+    }
+    if (!seen) continue;
+    point.query_point += Eigen::Vector2d(random.normal(), random.normal());
+    points.push_back(point);
+  }
+  const Rigid3d query(query_matrix.R, query_matrix.t);
+  for (auto _ : state) {
+    const std::optional<PoseUncertainty> uncertainty = pose_uncertainty(kCamera, query, points, references, 4.0);
+    if (!uncertainty) state.SkipWithError("no uncertainty");
+    benchmark::DoNotOptimize(uncertainty->covariance);
+  }
+}
+BENCHMARK(BM_PoseUncertainty)->Unit(benchmark::kMillisecond);
 
 // One query-reference pair, 1000 matches, 1 px noise, 50 % outliers: what re-ranking
 // verifies per retrieved reference (with the re-ranking's 1000-iteration cap).
