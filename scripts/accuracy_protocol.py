@@ -16,6 +16,8 @@ ratio, the share of queries localized by either pure solver that the combined
 all (eval's matching.json: some reference holds min_inliers matches that agree with the
 true poses beyond chance). Where that share is below the fine bar times the originals'
 recall, no pose stage can meet the bar on that scene: the summary marks it "out of reach".
+It also gives the share of true camera centres inside the 95 % ellipsoid of the poses'
+covariances (eval's uncertainty.json; 0.95 when they are calibrated).
 
 Lund has COLMAP pseudo ground truth in arbitrary units: its thresholds are the Strecha
 ones (metres) scaled by the ratio of the median distance between neighbouring cameras
@@ -78,12 +80,18 @@ def read_run(run_dir):
         "median_position": metrics["median_position_error_m"],
         "queries": metrics["queries"],
         "matchable_share": read_matchable_share(run_dir),
+        "within_95_ellipsoid": read_within_95_ellipsoid(run_dir),
     }
 
 
 def read_matchable_share(run_dir):
     matching = run_dir / "matching.json"
     return json.loads(matching.read_text())["matchable_share"] if matching.exists() else None
+
+
+def read_within_95_ellipsoid(run_dir):
+    uncertainty = run_dir / "uncertainty.json"
+    return json.loads(uncertainty.read_text())["within_95_ellipsoid"] if uncertainty.exists() else None
 
 
 def ratio(value, reference):
@@ -95,8 +103,8 @@ def ratio(value, reference):
 
 
 def summarize(out, scenes, schemes, solvers, seeds):
-    rows, table = [], ["| scene | scheme | solver | seed | recall fine / coarse | of originals' | median pos. (x originals') | matchable | bars |",
-                       "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    rows, table = [], ["| scene | scheme | solver | seed | recall fine / coarse | of originals' | median pos. (x originals') | matchable | in 95 % ellipsoid | bars |",
+                       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for scene in scenes:
         for scheme in schemes:
             for solver in solvers:
@@ -117,7 +125,7 @@ def summarize(out, scenes, schemes, solvers, seeds):
                     row = {"scene": scene, "scheme": scheme, "solver": solver, "seed": seed, "recall": run["recall"],
                            "share_of_original": [fine, coarse], "median_position": run["median_position"],
                            "median_position_ratio": position, "meets_bars": meets, "matchable_share": matchable,
-                           "fine_bar_reachable": reachable}
+                           "fine_bar_reachable": reachable, "within_95_ellipsoid": run["within_95_ellipsoid"]}
                     if solver == "e5p1+lt":
                         either = set()
                         for pure in ("e5p1", "lt"):
@@ -131,7 +139,7 @@ def summarize(out, scenes, schemes, solvers, seeds):
                         f"| {scene} | {scheme} | {solver} | {seed} | {run['recall'][0]:.3f} / {run['recall'][1]:.3f} | "
                         f"{fmt(fine)} / {fmt(coarse)} | "
                         f"{'inf' if run['median_position'] is None else format(run['median_position'], '.3f')} "
-                        f"({fmt(position)}) | {fmt(matchable)} | "
+                        f"({fmt(position)}) | {fmt(matchable)} | {fmt(run['within_95_ellipsoid'])} | "
                         f"{'-' if meets is None else ('met' if meets else ('not met, out of reach' if reachable is False else 'not met'))} |")
     (out / "summary.json").write_text(json.dumps(rows, indent=2) + "\n")
     (out / "summary.md").write_text("\n".join(table) + "\n")

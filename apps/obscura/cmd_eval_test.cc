@@ -99,6 +99,7 @@ TEST_F(EvalCliTest, LeaveOneOutWritesResultsMetricsAndReport) {
   const std::string report = read_file(out / "report.html");
   EXPECT_NE(report.find("<svg"), std::string::npos);
   EXPECT_NE(report.find("data:image/jpeg;base64,"), std::string::npos);
+  EXPECT_NE(report.find("Pose uncertainty"), std::string::npos);
 
   // The page renders in a real browser without console errors.
   if (!fs::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium not installed: report not rendered";
