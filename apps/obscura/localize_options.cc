@@ -93,6 +93,10 @@ void add_localize_options(CLI::App* command, LocalizeArgs* args) {
                       "whose references see the query ray in epipolar planes at least this far apart (deg; 0: every "
                       "point)")
       ->capture_default_str();
+  command->add_option("--joint-refinement", o.joint_refinement,
+                      "Refine the final pose on its points and on the epipolar constraints of every other match "
+                      "with the references it used (false: the pose of the points alone)")
+      ->capture_default_str();
   command->add_option("--position-test", o.track_check.position_test,
                       "Track check: also need --e5p1-min-tracks agreeing query points that would reproject beyond "
                       "--max-reprojection-error if the query moved by the step between its two nearest references; "

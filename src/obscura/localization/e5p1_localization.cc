@@ -128,8 +128,7 @@ TrackChecked check_with_tracks(const Camera& query_camera, const std::vector<Que
     pose.reason = rejection_reason(agreement, counting.min_epipolar_plane_angle_deg, options);
     return checked;
   }
-  pose.uncertainty = pose_uncertainty(query_camera, pose.cam_from_world, points, references,
-                                      options.max_reprojection_error_px);
+  pose.support_points = points;
   checked.accepted = true;
   return checked;
 }

@@ -48,6 +48,7 @@ nlohmann::json uncertainty_to_json(const PoseUncertainty& uncertainty) {
           {"least_determined_direction", {direction.x(), direction.y(), direction.z()}},
           {"pixel_sigma", uncertainty.pixel_sigma},
           {"points", uncertainty.num_points},
+          {"matches", uncertainty.num_matches},
           {"covariance", matrix_rows(uncertainty.covariance)}};
 }
 
@@ -91,6 +92,7 @@ nlohmann::json localize_options_to_json(const LocalizeOptions& options) {
           {"min_epipolar_plane_angle_deg", options.track_check.min_epipolar_plane_angle_deg},
           {"position_test", options.track_check.position_test},
           {"e5p1_track_refinement", options.track_check.refine_pose},
+          {"joint_refinement", options.joint_refinement},
           {"e5p1_guided_tracks", options.guided.tracks},
           {"lt_guided_tracks", options.guided.lt_tracks ? nlohmann::json(*options.guided.lt_tracks) : "auto"},
           {"guided_rounds", options.guided.rounds},

@@ -9,6 +9,7 @@
 #include "obscura/geometry/rigid3d.h"
 #include "obscura/localization/localize_options.h"
 #include "obscura/localization/pose_hypothesis.h"
+#include "obscura/localization/pose_uncertainty.h"
 
 namespace obscura {
 

@@ -137,6 +137,9 @@ struct LocalizeOptions {
   TrackCheckOptions track_check;
   GuidedOptions guided;
   RefinementOptions refinement;
+  // Refine the final pose on its points and on the epipolar constraints of every other
+  // match with the references it used (joint_refinement.h).
+  bool joint_refinement = true;
   // Threads one query may use (references matched concurrently, extractions side by
   // side). The result is the same for any count.
   int threads = 1;

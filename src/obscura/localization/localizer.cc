@@ -10,8 +10,10 @@
 #include "obscura/localization/candidates.h"
 #include "obscura/localization/e5p1_localization.h"
 #include "obscura/localization/imported_candidates.h"
+#include "obscura/localization/joint_refinement.h"
 #include "obscura/localization/lt_localization.h"
 #include "obscura/localization/pose_confidence.h"
+#include "obscura/localization/pose_uncertainty.h"
 #include "obscura/localization/segment_refinement.h"
 #include "obscura/map/loaded_map.h"
 #include "obscura/obfuscation/obfuscator.h"
@@ -128,13 +130,37 @@ void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, Loc
   result->ransac = pose.ransac;
   result->solver = pose.solver;
   result->confidence = pose_confidence(pose, options.track_check);
-  if (pose.localized) result->uncertainty = pose.uncertainty;
   result->num_points3D = pose.num_points3D;
   result->num_tracks_checked = pose.num_tracks_checked;
   result->num_tracks_agreeing = pose.num_tracks_agreeing;
   result->num_tracks_placing = pose.num_tracks_placing;
   result->tracks_from_guided_matching = pose.tracks_from_guided_matching;
   result->solver_fallback = pose.solver_fallback;
+}
+
+// The answered pose refined on its points and every other match (with
+// options.joint_refinement), and the covariance of what it then rests on.
+void refine_and_describe(const LoadedMap& map, const Camera& camera, const Features& features, const Solved& solved,
+                         const LocalizeOptions& options, LocalizationResult* result) {
+  const std::vector<PosedReference> posed = posed_references(map, solved.usable);
+  std::vector<QueryPoint3D> points = solved.pose.support_points;
+  std::vector<EpipolarMatch> matches;
+  if (options.joint_refinement) {
+    std::vector<InlierMatches> matched;
+    for (const Candidate& candidate : solved.usable) {
+      matched.push_back(matched_pixels(features, map.references[candidate.reference].features, candidate.matches));
+    }
+    JointRefinementOptions joint;
+    joint.max_reprojection_error_px = options.max_reprojection_error_px;
+    joint.max_epipolar_error_px = options.max_epipolar_error_px;
+    JointRefinement refined =
+        refine_on_points_and_matches(camera, result->cam_from_world, points, matched, posed, joint);
+    result->cam_from_world = refined.cam_from_world;
+    points = std::move(refined.points);
+    matches = std::move(refined.matches);
+  }
+  result->uncertainty = pose_uncertainty(camera, result->cam_from_world, points, matches, posed,
+                                         options.max_reprojection_error_px, options.max_epipolar_error_px);
 }
 
 }  // namespace
@@ -275,12 +301,16 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   }
 
   report_pose(solved.pose, options, &result);
+  if (solved.pose.localized && !solved.pose.support_points.empty()) {
+    refine_and_describe(map, query.camera, features, solved, options, &result);
+    timings.pose_ms += clock.lap_ms();
+  }
   result.references = reference_outcomes(map, features, solved, result.retrieved);
   if (solved.pose.localized && options.refinement.method != PoseRefinement::kNone) {
     const RefinedPose refined = refine_with_segments(map, query.camera, obfuscated.labels, features, solved.usable,
-                                                     solved.pose.inlier_matches, solved.pose.cam_from_world,
+                                                     solved.pose.inlier_matches, result.cam_from_world,
                                                      options.refinement);
-    result.unrefined_cam_from_world = solved.pose.cam_from_world;
+    result.unrefined_cam_from_world = result.cam_from_world;
     result.cam_from_world = refined.cam_from_world;
     result.refinement = refined.report;
     if (refined.report.applied) result.uncertainty.reset();

@@ -89,8 +89,7 @@ void complete_tracks_along_epipolar_lines(const LoadedMap& map, const Camera& qu
     if (passes_track_check(agreement, options.track_check) && agreement.agreeing > pose->num_tracks_agreeing) {
       pose->cam_from_world = estimate.cam_from_world;
       record_track_agreement(agreement, pose);
-      pose->uncertainty =
-          pose_uncertainty(query_camera, pose->cam_from_world, points, posed, options.max_reprojection_error_px);
+      pose->support_points = points;
       pose->tracks_pass_check = true;
       pose->tracks_from_guided_matching = true;
       return;
@@ -153,7 +152,7 @@ PoseHypothesis pose_from_points(const LoadedMap& map, const Camera& query_camera
                       track_agreement_options(options.track_check, options.max_reprojection_error_px,
                                               /*tracks_completed=*/false));
   record_track_agreement(agreement, &pose);
-  pose.uncertainty = pose_uncertainty(query_camera, pose.cam_from_world, points, posed, options.max_reprojection_error_px);
+  pose.support_points = points;
   pose.tracks_pass_check = estimate.success && passes_track_check(agreement, options.track_check);
   if (completes) complete_tracks_along_epipolar_lines(map, query_camera, query, candidates, posed, options, &pose);
   pose.localized = estimate.success || pose.tracks_from_guided_matching;

@@ -9,8 +9,8 @@
 
 #include "obscura/estimators/ransac_options.h"
 #include "obscura/geometry/rigid3d.h"
+#include "obscura/localization/local_triangulation.h"
 #include "obscura/localization/localize_options.h"
-#include "obscura/localization/pose_uncertainty.h"
 
 namespace obscura {
 
@@ -40,9 +40,10 @@ struct PoseHypothesis {
   // completed tracks count only the points that can test the pose).
   bool tracks_pass_check = false;
   bool tracks_from_guided_matching = false;  // E5+1: the tracks were completed by guided matching
-  // How precisely the points the pose was estimated from place it (pose_uncertainty.h);
-  // nothing without such points (E5+1 without the track check).
-  std::optional<PoseUncertainty> uncertainty;
+  // The query points the pose was estimated from (P3P: E5+1's track refinement, LT), indexed
+  // into the stage's candidates: the joint refinement and the uncertainty rest on them.
+  // Empty where the pose came from no such points (E5+1 without the track check).
+  std::vector<QueryPoint3D> support_points;
   std::string solver_fallback;  // "lt (e5p1: why it failed)" when LT gave the pose for e5p1+lt
   // Per reference given to the stage, in that order.
   std::vector<InlierMatches> inlier_matches;
