@@ -260,7 +260,7 @@ void BM_PoseUncertainty(benchmark::State& state) {
   }
   const Rigid3d query(query_matrix.R, query_matrix.t);
   for (auto _ : state) {
-    const std::optional<PoseUncertainty> uncertainty = pose_uncertainty(kCamera, query, points, {}, references, 4.0, 2.0);
+    const std::optional<PoseUncertainty> uncertainty = pose_uncertainty(kCamera, query, points, references, 4.0);
     if (!uncertainty) state.SkipWithError("no uncertainty");
     benchmark::DoNotOptimize(uncertainty->covariance);
   }

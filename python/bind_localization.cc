@@ -90,8 +90,7 @@ void bind_localization(py::module_& m) {
                              [](const PoseUncertainty& u) { return matrix_array(u.least_determined_direction()); },
                              "(3, 1) unit direction in map coordinates.")
       .def_readonly("pixel_sigma", &PoseUncertainty::pixel_sigma, "Keypoint noise estimated from the residuals.")
-      .def_readonly("num_points", &PoseUncertainty::num_points, "The points it rests on.")
-      .def_readonly("num_matches", &PoseUncertainty::num_matches, "The other matches it rests on (joint refinement).");
+      .def_readonly("num_points", &PoseUncertainty::num_points, "The points it rests on.");
 
   py::class_<LocalizationResult>(m, "LocalizationResult", "The outcome of Localizer.localize.")
       .def_readonly("localized", &LocalizationResult::localized)

@@ -5,7 +5,6 @@
 #include "obscura/estimators/absolute_pose.h"
 #include "obscura/estimators/synthetic_scene_test_util.h"
 #include "obscura/geometry/triangulation.h"
-#include "obscura/localization/pose_uncertainty.h"
 
 namespace obscura {
 namespace {
@@ -84,7 +83,7 @@ TEST(JointRefinement, TheOtherMatchesMakeThePoseOfFewPointsMorePrecise) {
   const SyntheticScene scene = testing::make_scene(random, 6, 600);
   const Rigid3d truth = scene.query_from_world.to_rigid();
   const int trials = 100;
-  double points_only = 0, joint = 0, mahalanobis2 = 0, pixel_sigma = 0;
+  double points_only = 0, joint = 0;
   int num_matches = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const Observed observed = observe(scene, 30, 0.8, random);
@@ -96,26 +95,11 @@ TEST(JointRefinement, TheOtherMatchesMakeThePoseOfFewPointsMorePrecise) {
     num_matches += static_cast<int>(refined.matches.size());
     points_only += (initial.center() - truth.center()).squaredNorm() / trials;
     joint += (refined.cam_from_world.center() - truth.center()).squaredNorm() / trials;
-    const std::optional<PoseUncertainty> uncertainty = pose_uncertainty(
-        scene.camera, refined.cam_from_world, refined.points, refined.matches, posed(scene), 4.0, 2.0);
-    ASSERT_TRUE(uncertainty);
-    // The refined pose keeps (nearly) every match within 2 px that the initial one had.
-    EXPECT_NEAR(uncertainty->num_matches, static_cast<int>(refined.matches.size()), 0.03 * refined.matches.size());
-    mahalanobis2 += uncertainty->squared_position_mahalanobis(refined.cam_from_world.center() - truth.center()) / trials;
-    pixel_sigma += uncertainty->pixel_sigma / trials;
   }
   // Some 500 matches within 2 px beside 30 points.
   EXPECT_GT(num_matches / trials, 400);
   // The centre's mean squared error falls to under half.
   EXPECT_LT(joint, 0.5 * points_only) << joint << " " << points_only;
-  // The covariance of what the refined pose rests on: the noise level within 10 % (the 2 px
-  // gate trims the matches' residuals a little), and the true centres within 1.4 times the
-  // predicted σ on average. A calibrated χ² with 3 degrees of freedom has mean 3; this
-  // scene gives about 5 (and 4 for the points alone, whose DLT triangulation is not the
-  // maximum-likelihood one the covariance assumes).
-  EXPECT_NEAR(pixel_sigma, 0.8, 0.08);
-  EXPECT_GT(mahalanobis2, 2.0);
-  EXPECT_LT(mahalanobis2, 6.0);
 }
 
 TEST(JointRefinement, CountsNoObservationTwiceAndUsesOnlyWhatAgreesWithThePose) {

@@ -48,7 +48,6 @@ nlohmann::json uncertainty_to_json(const PoseUncertainty& uncertainty) {
           {"least_determined_direction", {direction.x(), direction.y(), direction.z()}},
           {"pixel_sigma", uncertainty.pixel_sigma},
           {"points", uncertainty.num_points},
-          {"matches", uncertainty.num_matches},
           {"covariance", matrix_rows(uncertainty.covariance)}};
 }
 
@@ -120,6 +119,10 @@ nlohmann::json localization_result_to_json(const LocalizationResult& result) {
   }
   if (result.num_points3D > 0) json["points3D"] = result.num_points3D;
   if (result.refinement) json["refinement"] = refinement_to_json(*result.refinement);
+  if (result.joint_refinement) {
+    json["joint_refinement"] = {{"points", result.joint_refinement->points},
+                                {"matches", result.joint_refinement->matches}};
+  }
   if (result.num_tracks_checked > 0) {
     json["tracks_checked"] = result.num_tracks_checked;
     json["tracks_agreeing"] = result.num_tracks_agreeing;

@@ -19,7 +19,7 @@ nlohmann::json pose_to_json(const Rigid3d& pose);
 nlohmann::json localize_options_to_json(const LocalizeOptions& options);
 
 // {"localized", "reason" | "pose", "inliers", "references": [...], "timings_ms"
-//  [, "ransac": {"iterations", "inlier_ratio"}, "points3D", "refinement", "tracks_agreeing", "tracks_placing", "guided_tracks", "fallback"]}
+//  [, "ransac": {"iterations", "inlier_ratio"}, "points3D", "refinement", "tracks_agreeing", "tracks_placing", "guided_tracks", "fallback", "joint_refinement": {"points", "matches"}]}
 // A localized pose with an uncertainty has "uncertainty": {"position_sigma" (map units),
 // "orientation_sigma_deg", "least_determined_direction" (map frame), "pixel_sigma",
 // "points", "covariance" (6x6 rows over (ω, c): the rotation perturbed as

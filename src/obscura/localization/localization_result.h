@@ -62,6 +62,13 @@ struct LocalizationResult {
   // Nothing when not localized, without such points, or after a segment refinement moved
   // the pose (it describes the points' pose, not the refined one).
   std::optional<PoseUncertainty> uncertainty;
+  // With the joint refinement (joint_refinement.h): the points and the other matches it
+  // used; 0 and 0 where it had too few points to run.
+  struct JointRefinementReport {
+    int points = 0;
+    int matches = 0;
+  };
+  std::optional<JointRefinementReport> joint_refinement;
   int num_points3D = 0;          // LT, and E5+1 with the track check: triangulated tracks
   int num_tracks_checked = 0;    // the track check's points (see PoseHypothesis)
   int num_tracks_agreeing = 0;   // of those, the ones the pose reprojects

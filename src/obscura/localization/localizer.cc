@@ -139,12 +139,11 @@ void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, Loc
 }
 
 // The answered pose refined on its points and every other match (with
-// options.joint_refinement), and the covariance of what it then rests on.
+// options.joint_refinement), and its covariance from the points.
 void refine_and_describe(const LoadedMap& map, const Camera& camera, const Features& features, const Solved& solved,
                          const LocalizeOptions& options, LocalizationResult* result) {
   const std::vector<PosedReference> posed = posed_references(map, solved.usable);
   std::vector<QueryPoint3D> points = solved.pose.support_points;
-  std::vector<EpipolarMatch> matches;
   if (options.joint_refinement) {
     std::vector<InlierMatches> matched;
     for (const Candidate& candidate : solved.usable) {
@@ -156,11 +155,15 @@ void refine_and_describe(const LoadedMap& map, const Camera& camera, const Featu
     JointRefinement refined =
         refine_on_points_and_matches(camera, result->cam_from_world, points, matched, posed, joint);
     result->cam_from_world = refined.cam_from_world;
+    result->joint_refinement = {static_cast<int>(refined.points.size()), static_cast<int>(refined.matches.size())};
     points = std::move(refined.points);
-    matches = std::move(refined.matches);
   }
-  result->uncertainty = pose_uncertainty(camera, result->cam_from_world, points, matches, posed,
-                                         options.max_reprojection_error_px, options.max_epipolar_error_px);
+  // From the points alone: counting the matches too gives covariances several times too
+  // small on every scene (the errors of keypoints along one border are not independent),
+  // while the points' covariance holds the refined pose's true centre as often as it held
+  // the points' own pose's (docs/accuracy.md, "How precisely a pose is placed").
+  result->uncertainty =
+      pose_uncertainty(camera, result->cam_from_world, points, posed, options.max_reprojection_error_px);
 }
 
 }  // namespace

@@ -106,6 +106,31 @@ TEST_F(LocalizerTest, BothSolversLocalizeALeftOutReference) {
   }
 }
 
+// The final pose is refined on its points and every other match; without the refinement
+// it is the points' own pose, and the uncertainty is of the points either way.
+TEST_F(LocalizerTest, TheJointRefinementUsesTheMatchesNoPointHolds) {
+  const Localizer segment = localizer("segment");
+  const LocalizationResult joint = segment.localize(query("0004.jpg"), {});
+  LocalizeOptions points_only;
+  points_only.joint_refinement = false;
+  const LocalizationResult alone = segment.localize(query("0004.jpg"), points_only);
+  ASSERT_TRUE(joint.localized && alone.localized) << joint.reason << alone.reason;
+  ASSERT_TRUE(joint.joint_refinement);
+  EXPECT_FALSE(alone.joint_refinement);
+  EXPECT_GE(joint.joint_refinement->points, 10);
+  EXPECT_GT(joint.joint_refinement->matches, joint.joint_refinement->points);
+  const nlohmann::json json = localization_result_to_json(joint)["joint_refinement"];
+  EXPECT_EQ(json["matches"], joint.joint_refinement->matches);
+  // It moves the pose, by less than the pose's own uncertainty allows for, and stays near
+  // the truth.
+  const double moved = center_distance(joint.cam_from_world, alone.cam_from_world);
+  EXPECT_GT(moved, 0);
+  ASSERT_TRUE(alone.uncertainty);
+  EXPECT_LT(moved, 5 * alone.uncertainty->position_sigma());
+  EXPECT_LT(center_distance(joint.cam_from_world, truth_), 0.05);
+  EXPECT_EQ(joint.num_inliers, alone.num_inliers);
+}
+
 // Keypoints on segment borders are less precise than on the photo: the residuals say so,
 // and the pose's covariance grows with them.
 TEST_F(LocalizerTest, TheUncertaintyFollowsThePrecisionOfTheKeypoints) {

@@ -3,11 +3,9 @@
 #include <cmath>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Geometry>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
-#include "obscura/estimators/sampson_error.h"
 #include "obscura/geometry/skew.h"
 
 namespace obscura {
@@ -28,30 +26,6 @@ Matrix23d projection_jacobian(const Camera& camera, const Eigen::Vector3d& in_ca
     jacobian.col(k) = (camera.project(plus) - camera.project(minus)) / (2 * step);
   }
   return jacobian;
-}
-
-// The signed Sampson distance (pixels) of a match, undistorted and homogeneous, under the
-// query pose.
-double sampson_residual(const Rigid3d& cam_from_world, const Camera& query_camera, const PosedReference& reference,
-                        const Eigen::Vector3d& query, const Eigen::Vector3d& reference_point) {
-  const Rigid3d query_from_reference = cam_from_world * reference.cam_from_world.inverse();
-  const Eigen::Matrix3d E = skew(query_from_reference.translation) * query_from_reference.rotation_matrix();
-  const Camera& camera = *reference.camera;
-  const SampsonWeights weights{1 / (camera.focal_x() * camera.focal_x()), 1 / (camera.focal_y() * camera.focal_y()),
-                               1 / (query_camera.focal_x() * query_camera.focal_x()),
-                               1 / (query_camera.focal_y() * query_camera.focal_y())};
-  SampsonTerms terms;
-  squared_sampson(E, weights, reference_point, query, &terms);
-  return terms.gradient2 > 0 ? terms.residual / std::sqrt(terms.gradient2) : 0.0;
-}
-
-// The pose moved by (ω, δc): the rotation as R <- exp([ω]×) R, the centre by δc.
-Rigid3d perturbed(const Rigid3d& cam_from_world, const Eigen::Matrix<double, 6, 1>& step) {
-  const Eigen::Vector3d omega = step.head<3>();
-  const double angle = omega.norm();
-  const Eigen::Matrix3d turn =
-      angle > 0 ? Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
-  return Rigid3d::from_center(turn * cam_from_world.rotation_matrix(), cam_from_world.center() + step.tail<3>());
 }
 
 // The largest eigenvalue of a symmetric 3x3 block and its eigenvector.
@@ -80,9 +54,8 @@ double PoseUncertainty::squared_position_mahalanobis(const Eigen::Vector3d& offs
 
 std::optional<PoseUncertainty> pose_uncertainty(const Camera& query_camera, const Rigid3d& cam_from_world,
                                                 const std::vector<QueryPoint3D>& points,
-                                                const std::vector<EpipolarMatch>& matches,
                                                 const std::vector<PosedReference>& references,
-                                                double max_reprojection_error_px, double max_epipolar_error_px) {
+                                                double max_reprojection_error_px) {
   const Eigen::Matrix3d rotation = cam_from_world.rotation_matrix();
   const double max_error2 = max_reprojection_error_px * max_reprojection_error_px;
   PoseUncertainty::Matrix6d information = PoseUncertainty::Matrix6d::Zero();
@@ -129,39 +102,12 @@ std::optional<PoseUncertainty> pose_uncertainty(const Camera& query_camera, cons
     degrees_of_freedom += 2 + 2 * static_cast<int>(point.references.size()) - 3;
     ++num_points;
   }
-  if (num_points < 4) return std::nullopt;
-  int num_matches = 0;
-  for (const EpipolarMatch& match : matches) {
-    const std::optional<Eigen::Vector2d> query = query_camera.pixel_to_normalized(match.query_point);
-    const PosedReference& reference = references[match.reference];
-    const std::optional<Eigen::Vector2d> reference_point = reference.camera->pixel_to_normalized(match.reference_point);
-    if (!query || !reference_point) continue;
-    const Eigen::Vector3d q = query->homogeneous(), r = reference_point->homogeneous();
-    const double residual = sampson_residual(cam_from_world, query_camera, reference, q, r);
-    if (!(std::abs(residual) < max_epipolar_error_px)) continue;
-    // By central differences: six pairs of evaluations per match, negligible beside matching.
-    Eigen::Matrix<double, 1, 6> jacobian;
-    for (int k = 0; k < 6; ++k) {
-      const double step = k < 3 ? 1e-7 : 1e-7 * std::max(1.0, cam_from_world.center().norm());
-      Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
-      delta[k] = step;
-      const double plus = sampson_residual(perturbed(cam_from_world, delta), query_camera, reference, q, r);
-      delta[k] = -step;
-      const double minus = sampson_residual(perturbed(cam_from_world, delta), query_camera, reference, q, r);
-      jacobian[k] = (plus - minus) / (2 * step);
-    }
-    information += jacobian.transpose() * jacobian;
-    weighted_squared_residuals += residual * residual;
-    ++degrees_of_freedom;
-    ++num_matches;
-  }
-  if (degrees_of_freedom <= 0) return std::nullopt;
+  if (num_points < 4 || degrees_of_freedom <= 0) return std::nullopt;
   const Eigen::SelfAdjointEigenSolver<PoseUncertainty::Matrix6d> eigen(information);
   // Relative to the strongest direction: a direction a million times weaker is undetermined.
   if (!(eigen.eigenvalues()(0) > 1e-12 * eigen.eigenvalues()(5))) return std::nullopt;
   PoseUncertainty uncertainty;
   uncertainty.num_points = num_points;
-  uncertainty.num_matches = num_matches;
   const double variance = weighted_squared_residuals / degrees_of_freedom;
   uncertainty.pixel_sigma = std::sqrt(variance);
   uncertainty.covariance = variance * eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() *

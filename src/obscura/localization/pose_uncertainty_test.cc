@@ -114,7 +114,7 @@ struct MonteCarlo {
       const std::vector<QueryPoint3D> points = scene.observe(sigma, random);
       const Rigid3d pose = estimate(scene.camera, points, trial);
       const std::optional<PoseUncertainty> uncertainty =
-          pose_uncertainty(scene.camera, pose, points, {}, scene.posed(), 4.0, 2.0);
+          pose_uncertainty(scene.camera, pose, points, scene.posed(), 4.0);
       if (!uncertainty) {
         ADD_FAILURE() << "no uncertainty at trial " << trial;
         return;
@@ -162,12 +162,12 @@ TEST(PoseUncertainty, RestsOnlyOnThePointsThePoseReprojects) {
   Random random(11);
   const Scene scene(kBeside, facade_point, 40, random);
   std::vector<QueryPoint3D> points = scene.observe(0.5, random);
-  const std::optional<PoseUncertainty> all = pose_uncertainty(scene.camera, scene.query, points, {}, scene.posed(), 4.0, 2.0);
+  const std::optional<PoseUncertainty> all = pose_uncertainty(scene.camera, scene.query, points, scene.posed(), 4.0);
   ASSERT_TRUE(all);
   // Ten points moved 20 px in the query: outliers of this pose, not counted.
   for (int i = 0; i < 10; ++i) points[i].query_point.x() += 20;
   const std::optional<PoseUncertainty> without =
-      pose_uncertainty(scene.camera, scene.query, points, {}, scene.posed(), 4.0, 2.0);
+      pose_uncertainty(scene.camera, scene.query, points, scene.posed(), 4.0);
   ASSERT_TRUE(without);
   EXPECT_EQ(all->num_points, static_cast<int>(points.size()));
   EXPECT_EQ(without->num_points, all->num_points - 10);
@@ -176,14 +176,14 @@ TEST(PoseUncertainty, RestsOnlyOnThePointsThePoseReprojects) {
 
   // Three points cannot determine six degrees of freedom with redundancy to spare.
   points.resize(13);
-  EXPECT_FALSE(pose_uncertainty(scene.camera, scene.query, points, {}, scene.posed(), 4.0, 2.0));
+  EXPECT_FALSE(pose_uncertainty(scene.camera, scene.query, points, scene.posed(), 4.0));
   // A point seen by one reference only has no triangulation of its own.
   std::vector<QueryPoint3D> single = scene.observe(0.5, random);
   for (QueryPoint3D& point : single) {
     point.references.resize(1);
     point.reference_points.resize(1);
   }
-  EXPECT_FALSE(pose_uncertainty(scene.camera, scene.query, single, {}, scene.posed(), 4.0, 2.0));
+  EXPECT_FALSE(pose_uncertainty(scene.camera, scene.query, single, scene.posed(), 4.0));
 }
 
 }  // namespace
