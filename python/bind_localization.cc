@@ -41,16 +41,6 @@ py::array_t<double> inlier_matches_array(const ReferenceOutcome& reference) {
   return array;
 }
 
-// A matrix as a row-major (rows, cols) float64 array.
-py::array_t<double> matrix_array(const Eigen::MatrixXd& matrix) {
-  py::array_t<double> array({static_cast<py::ssize_t>(matrix.rows()), static_cast<py::ssize_t>(matrix.cols())});
-  auto out = array.mutable_unchecked<2>();
-  for (Eigen::Index r = 0; r < matrix.rows(); ++r) {
-    for (Eigen::Index c = 0; c < matrix.cols(); ++c) out(r, c) = matrix(r, c);
-  }
-  return array;
-}
-
 struct PyLocalizer {
   std::unique_ptr<Localizer> localizer;
 };
@@ -79,7 +69,7 @@ void bind_localization(py::module_& m) {
 
   py::class_<PoseUncertainty>(m, "PoseUncertainty",
                               "The pose's covariance from the points it was estimated from (docs/accuracy.md).")
-      .def_property_readonly("covariance", [](const PoseUncertainty& u) { return matrix_array(u.covariance); },
+      .def_property_readonly("covariance", [](const PoseUncertainty& u) { return to_array(Eigen::MatrixXd(u.covariance)); },
                              "(6, 6) over (omega, c): the rotation perturbed as R <- exp([omega]x) R (radians), "
                              "the camera centre c in map units.")
       .def_property_readonly("position_sigma", &PoseUncertainty::position_sigma,
@@ -87,8 +77,8 @@ void bind_localization(py::module_& m) {
       .def_property_readonly("orientation_sigma_deg", &PoseUncertainty::orientation_sigma_deg,
                              "Standard deviation of the rotation about its least determined axis (degrees).")
       .def_property_readonly("least_determined_direction",
-                             [](const PoseUncertainty& u) { return matrix_array(u.least_determined_direction()); },
-                             "(3, 1) unit direction in map coordinates.")
+                             [](const PoseUncertainty& u) { return to_array(Eigen::VectorXd(u.least_determined_direction())); },
+                             "(3,) unit direction in map coordinates.")
       .def_readonly("pixel_sigma", &PoseUncertainty::pixel_sigma, "Keypoint noise estimated from the residuals.")
       .def_readonly("num_points", &PoseUncertainty::num_points, "The points it rests on.");
 
@@ -106,6 +96,16 @@ void bind_localization(py::module_& m) {
                     "localized.")
       .def_readonly("uncertainty", &LocalizationResult::uncertainty,
                     "PoseUncertainty of a localized pose, or None (no points, or a segment refinement moved it).")
+      .def_property_readonly(
+          "joint_refinement",
+          [](const LocalizationResult& r) -> py::object {
+            if (!r.joint_refinement) return py::none();
+            py::dict used;
+            used["points"] = r.joint_refinement->points;
+            used["matches"] = r.joint_refinement->matches;
+            return used;
+          },
+          "{'points', 'matches'} the final pose was refined on, or None (--joint-refinement false, or no points).")
       .def_readonly("fallback", &LocalizationResult::solver_fallback,
                     "e5p1+lt: why E5+1's pose was rejected when LT gave the pose; empty otherwise.")
       .def_readonly("references", &LocalizationResult::references, "The references matched, best first.")

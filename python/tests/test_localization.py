@@ -50,6 +50,7 @@ def test_localize_equals_the_cli_and_the_ground_truth(fountain_map, fountain, cl
     np.testing.assert_allclose(result.uncertainty.covariance, expected["uncertainty"]["covariance"], rtol=1e-9)
     assert result.uncertainty.position_sigma == pytest.approx(expected["uncertainty"]["position_sigma"], rel=1e-9)
     assert result.uncertainty.num_points == expected["uncertainty"]["points"]
+    assert result.joint_refinement == expected["joint_refinement"]
     # Ground truth: the original images localize to a few centimetres.
     truth = obscura.Rigid3d(qvec, tvec)
     assert obscura.center_distance(result.pose, truth) < 0.05

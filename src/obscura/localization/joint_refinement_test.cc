@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include "obscura/estimators/absolute_pose.h"
 #include "obscura/estimators/synthetic_scene_test_util.h"
 #include "obscura/geometry/triangulation.h"
+#include "obscura/localization/lt_localization.h"
 
 namespace obscura {
 namespace {
@@ -63,17 +63,10 @@ std::vector<PosedReference> posed(const SyntheticScene& scene) {
 }
 
 // The pipeline's pose before the refinement: P3P LO-RANSAC on the points alone.
-Rigid3d pose_from_points(const SyntheticScene& scene, const std::vector<QueryPoint3D>& points, uint64_t seed) {
-  std::vector<Eigen::Vector2d> points2D;
-  std::vector<Eigen::Vector3d> points3D;
-  for (const QueryPoint3D& point : points) {
-    points2D.push_back(point.query_point);
-    points3D.push_back(point.point);
-  }
-  AbsolutePoseOptions options;
-  options.ransac.max_error = 4.0;
+Rigid3d pose_from_points(const std::vector<QueryPoint3D>& points, const Camera& camera, uint64_t seed) {
+  LocalizeOptions options;
   options.ransac.seed = seed;
-  const PoseEstimate estimate = estimate_absolute_pose(scene.camera, points2D, points3D, options);
+  const PoseEstimate estimate = estimate_pose_from_points(camera, points, options, options.min_inliers);
   EXPECT_TRUE(estimate.success) << estimate.failure_reason;
   return estimate.cam_from_world;
 }
@@ -87,7 +80,7 @@ TEST(JointRefinement, TheOtherMatchesMakeThePoseOfFewPointsMorePrecise) {
   int num_matches = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const Observed observed = observe(scene, 30, 0.8, random);
-    const Rigid3d initial = pose_from_points(scene, observed.points, trial);
+    const Rigid3d initial = pose_from_points(observed.points, scene.camera, trial);
     const JointRefinement refined =
         refine_on_points_and_matches(scene.camera, initial, observed.points, observed.matches, posed(scene), {});
     // P3P's pose reprojects (nearly) all the points within 4 px.

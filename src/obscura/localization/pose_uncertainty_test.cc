@@ -6,9 +6,9 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
-#include "obscura/estimators/absolute_pose.h"
 #include "obscura/geometry/synthetic.h"
 #include "obscura/geometry/triangulation.h"
+#include "obscura/localization/lt_localization.h"
 #include "obscura/util/random.h"
 
 namespace obscura {
@@ -73,17 +73,11 @@ struct Scene {
   }
 };
 
+// The pose as LT and E5+1's track refinement estimate it: P3P LO-RANSAC on the points.
 Rigid3d estimate(const Camera& camera, const std::vector<QueryPoint3D>& points, uint64_t seed) {
-  std::vector<Eigen::Vector2d> points2D;
-  std::vector<Eigen::Vector3d> points3D;
-  for (const QueryPoint3D& point : points) {
-    points2D.push_back(point.query_point);
-    points3D.push_back(point.point);
-  }
-  AbsolutePoseOptions options;
-  options.ransac.max_error = 4.0;
+  LocalizeOptions options;
   options.ransac.seed = seed;
-  const PoseEstimate estimate = estimate_absolute_pose(camera, points2D, points3D, options);
+  const PoseEstimate estimate = estimate_pose_from_points(camera, points, options, options.min_inliers);
   EXPECT_TRUE(estimate.success) << estimate.failure_reason;
   return estimate.cam_from_world;
 }
