@@ -94,9 +94,19 @@ Solved solve(const LoadedMap& map, const Camera& camera, const Features& feature
   return solved;
 }
 
+// Every match of the query with each usable reference, as (query pixel, reference pixel).
+std::vector<InlierMatches> matched_points(const LoadedMap& map, const Features& features, const Solved& solved) {
+  std::vector<InlierMatches> points;
+  for (const Candidate& candidate : solved.usable) {
+    points.push_back(matched_pixels(features, map.references[candidate.reference].features, candidate.matches));
+  }
+  return points;
+}
+
 // What localize() reports per reference: the usable candidates with the pose's inliers,
 // best first as retrieved and re-ranked.
-std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Features& features, const Solved& solved,
+std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Solved& solved,
+                                                 std::vector<InlierMatches> matched,
                                                  const std::vector<std::string>& retrieved) {
   std::vector<ReferenceOutcome> outcomes;
   for (size_t c = 0; c < solved.usable.size(); ++c) {
@@ -108,7 +118,7 @@ std::vector<ReferenceOutcome> reference_outcomes(const LoadedMap& map, const Fea
     outcome.verified_inliers = candidate.verification.num_inliers;
     outcome.median_parallax_deg = candidate.verification.median_parallax_deg;
     outcome.matches = static_cast<int>(candidate.matches.size());
-    outcome.matched_points = matched_pixels(features, map.references[candidate.reference].features, candidate.matches);
+    outcome.matched_points = std::move(matched[c]);
     if (c < solved.pose.inlier_matches.size()) outcome.inlier_matches = solved.pose.inlier_matches[c];
     outcome.inliers = static_cast<int>(outcome.inlier_matches.size());
     outcomes.push_back(std::move(outcome));
@@ -140,15 +150,12 @@ void report_pose(const PoseHypothesis& pose, const LocalizeOptions& options, Loc
 
 // The answered pose refined on its points and every other match (with
 // options.joint_refinement), and its covariance from the points.
-void refine_and_describe(const LoadedMap& map, const Camera& camera, const Features& features, const Solved& solved,
-                         const LocalizeOptions& options, LocalizationResult* result) {
+void refine_and_describe(const LoadedMap& map, const Camera& camera, const Solved& solved,
+                         const std::vector<InlierMatches>& matched, const LocalizeOptions& options,
+                         LocalizationResult* result) {
   const std::vector<PosedReference> posed = posed_references(map, solved.usable);
   std::vector<QueryPoint3D> points = solved.pose.support_points;
   if (options.joint_refinement) {
-    std::vector<InlierMatches> matched;
-    for (const Candidate& candidate : solved.usable) {
-      matched.push_back(matched_pixels(features, map.references[candidate.reference].features, candidate.matches));
-    }
     JointRefinementOptions joint;
     joint.max_reprojection_error_px = options.max_reprojection_error_px;
     joint.max_epipolar_error_px = options.max_epipolar_error_px;
@@ -304,11 +311,12 @@ LocalizationResult Localizer::localize(const QueryInput& query, const LocalizeOp
   }
 
   report_pose(solved.pose, options, &result);
+  std::vector<InlierMatches> matched = matched_points(map, features, solved);
   if (solved.pose.localized && !solved.pose.support_points.empty()) {
-    refine_and_describe(map, query.camera, features, solved, options, &result);
+    refine_and_describe(map, query.camera, solved, matched, options, &result);
     timings.pose_ms += clock.lap_ms();
   }
-  result.references = reference_outcomes(map, features, solved, result.retrieved);
+  result.references = reference_outcomes(map, solved, std::move(matched), result.retrieved);
   if (solved.pose.localized && options.refinement.method != PoseRefinement::kNone) {
     const RefinedPose refined = refine_with_segments(map, query.camera, obfuscated.labels, features, solved.usable,
                                                      solved.pose.inlier_matches, result.cam_from_world,
