@@ -7,6 +7,7 @@
 
 #include "obscura/estimators/lo_ransac.h"
 #include "obscura/estimators/match_order.h"
+#include "obscura/estimators/pose_jacobians.h"
 #include "obscura/estimators/pose_refinement.h"
 #include "obscura/solvers/p3p.h"
 #include "obscura/solvers/translation_2pt.h"
@@ -107,12 +108,7 @@ class AbsolutePoseProblem {
         const double s = r.squaredNorm();
         cost += loss_.cost(s);
         if (!JtJ) continue;
-        // d(pixel)/d(X) and dX/d(ω, δt) = [-[RX]×, I].
-        Eigen::Matrix<double, 2, 3> dproj;
-        dproj << fx_ * inverse_z, 0, -fx_ * u * inverse_z, 0, fy_ * inverse_z, -fy_ * v * inverse_z;
-        Eigen::Matrix<double, 2, 6> J;
-        J.leftCols<3>() = dproj * (Eigen::Matrix3d() << 0, RX.z(), -RX.y(), -RX.z(), 0, RX.x(), RX.y(), -RX.x(), 0).finished();
-        J.rightCols<3>() = dproj;
+        const Eigen::Matrix<double, 2, 6> J = pinhole_reprojection_jacobian(RX, X, fx_, fy_);
         const double w = loss_.weight(s);
         JtJ->selfadjointView<Eigen::Lower>().rankUpdate(J.transpose(), w);
         *Jtr += w * J.transpose() * r;

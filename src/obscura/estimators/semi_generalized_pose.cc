@@ -9,6 +9,7 @@
 
 #include "obscura/estimators/lo_ransac.h"
 #include "obscura/estimators/match_order.h"
+#include "obscura/estimators/pose_jacobians.h"
 #include "obscura/estimators/pose_refinement.h"
 #include "obscura/estimators/sampson_error.h"
 #include "obscura/estimators/scale_consensus.h"
@@ -188,10 +189,8 @@ class SemiGeneralizedProblem {
   }
 
   // E of query_from_ref for one view: x_qᵀ E x_r = 0.
-  static Eigen::Matrix3d essential(const PoseMatrix& query_from_world, const ViewData& view, PoseMatrix* relative = nullptr) {
-    const PoseMatrix query_from_ref = query_from_world * view.ref_from_world.inverse();
-    if (relative) *relative = query_from_ref;
-    return skew(query_from_ref.t) * query_from_ref.R;
+  static Eigen::Matrix3d essential(const PoseMatrix& query_from_world, const ViewData& view) {
+    return posed_essential(query_from_world, view.ref_from_world, /*with_derivatives=*/false).E;
   }
 
   RansacScore score(const PoseMatrix& pose, double bound) const {
@@ -227,20 +226,10 @@ class SemiGeneralizedProblem {
       double cost = 0;
       for (const ViewData& view : views_) {
         if (view.size == 0) continue;
-        PoseMatrix relative;
-        const Eigen::Matrix3d E = essential(p, view, &relative);
-        // dE/d(ω, δt) for R_q <- exp(ω) R_q, t_q <- t_q + δt: the relative pose moves by
-        // dR = [ω]× R, dt = δt + [R t_ref]× ω, and dE = [dt]× R + [t]× dR.
-        Eigen::Matrix3d dE[6];
-        if (JtJ) {
-          const Eigen::Vector3d u = relative.R * view.ref_from_world.t;
-          const Eigen::Matrix3d t_cross = skew(relative.t);
-          for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k);
-            dE[k] = skew(u.cross(axis)) * relative.R + t_cross * skew(axis) * relative.R;
-            dE[3 + k] = skew(axis) * relative.R;
-          }
-        }
+        const PosedEssential essential_and_derivatives =
+            posed_essential(p, view.ref_from_world, /*with_derivatives=*/JtJ != nullptr);
+        const Eigen::Matrix3d& E = essential_and_derivatives.E;
+        const auto& dE = essential_and_derivatives.dE;
         for (int i = view.begin; i < view.begin + view.size; ++i) {
           if (!mask[i]) continue;
           SampsonTerms terms;

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "obscura/eval/accuracy.h"
+
 namespace obscura {
 
 nlohmann::json uncertainty_error_json(const PoseUncertainty& uncertainty, const Rigid3d& estimate,
@@ -23,7 +25,7 @@ nlohmann::json uncertainty_calibration(const std::vector<nlohmann::json>& detail
   if (mahalanobis2.empty()) return nullptr;
   std::sort(mahalanobis2.begin(), mahalanobis2.end());
   const size_t n = mahalanobis2.size();
-  const double median = n % 2 ? mahalanobis2[n / 2] : 0.5 * (mahalanobis2[n / 2 - 1] + mahalanobis2[n / 2]);
+  const double median = median_with_failures(mahalanobis2);
   const auto inside = std::upper_bound(mahalanobis2.begin(), mahalanobis2.end(), kChiSquare3Quantile95);
   return {{"poses", n},
           {"median_mahalanobis2", median},

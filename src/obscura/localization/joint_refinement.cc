@@ -4,10 +4,10 @@
 #include <set>
 #include <utility>
 
+#include "obscura/estimators/pose_jacobians.h"
 #include "obscura/estimators/pose_refinement.h"
 #include "obscura/estimators/sampson_error.h"
 #include "obscura/geometry/pose_matrix.h"
-#include "obscura/geometry/skew.h"
 
 namespace obscura {
 namespace {
@@ -29,19 +29,6 @@ struct ReferenceTerms {
   PoseMatrix ref_from_world;
   SampsonWeights weights;  // reference first, query second, as x_qᵀ E x_r = 0
 };
-
-// The essential matrix at the current pose and its derivatives in (ω, δt).
-struct EssentialAndDerivatives {
-  Eigen::Matrix3d E;
-  Eigen::Matrix3d dE[6];
-};
-
-// E of the query with one reference: x_qᵀ E x_r = 0, E = [t]× R for query_from_ref.
-Eigen::Matrix3d essential(const PoseMatrix& query_from_world, const PoseMatrix& ref_from_world,
-                          PoseMatrix* query_from_ref) {
-  *query_from_ref = query_from_world * ref_from_world.inverse();
-  return skew(query_from_ref->t) * query_from_ref->R;
-}
 
 }  // namespace
 
@@ -82,8 +69,7 @@ JointRefinement refine_on_points_and_matches(const Camera& query_camera, const R
   std::vector<MatchTerm> match_terms;
   const double max_epipolar2 = options.max_epipolar_error_px * options.max_epipolar_error_px;
   for (size_t r = 0; r < references.size() && r < matches_per_reference.size(); ++r) {
-    PoseMatrix query_from_ref;
-    const Eigen::Matrix3d E = essential(start, reference_terms[r].ref_from_world, &query_from_ref);
+    const Eigen::Matrix3d E = posed_essential(start, reference_terms[r].ref_from_world, /*with_derivatives=*/false).E;
     for (const auto& [query_pixel, reference_pixel] : matches_per_reference[r]) {
       if (in_tracks[r].count({query_pixel.x(), query_pixel.y()})) continue;
       const std::optional<Eigen::Vector2d> query = query_camera.pixel_to_normalized(query_pixel);
@@ -124,33 +110,19 @@ JointRefinement refine_on_points_and_matches(const Camera& query_camera, const R
           }
           const double inverse_z = 1.0 / x.z();
           const double u = x.x() * inverse_z, v = x.y() * inverse_z;
-          // d(pixel)/d(x) and dx/d(ω, δt) = [-[R X]×, I].
-          Eigen::Matrix<double, 2, 3> projection;
-          projection << fx * inverse_z, 0, -fx * u * inverse_z, 0, fy * inverse_z, -fy * v * inverse_z;
-          Eigen::Matrix<double, 2, 6> jacobian;
-          jacobian.leftCols<3>() = -projection * skew(rotated);
-          jacobian.rightCols<3>() = projection;
+          const Eigen::Matrix<double, 2, 6> jacobian = pinhole_reprojection_jacobian(rotated, x, fx, fy);
           const Eigen::Matrix<double, 1, 6> jx = jacobian.row(0), jy = jacobian.row(1);
           add(fx * (u - term.normalized.x()), &jx);
           add(fy * (v - term.normalized.y()), &jy);
         }
-        std::vector<EssentialAndDerivatives> essentials(reference_terms.size());
-        for (size_t r = 0; r < reference_terms.size(); ++r) {
-          PoseMatrix query_from_ref;
-          essentials[r].E = essential(pose, reference_terms[r].ref_from_world, &query_from_ref);
-          // dE/d(ω, δt) for R_q <- exp(ω) R_q, t_q <- t_q + δt: the relative pose moves by
-          // dR = [ω]× R, dt = δt + [R t_ref]× ω, and dE = [dt]× R + [t]× dR.
-          const Eigen::Vector3d u = query_from_ref.R * reference_terms[r].ref_from_world.t;
-          const Eigen::Matrix3d t_cross = skew(query_from_ref.t);
-          for (int k = 0; k < 3; ++k) {
-            const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k);
-            essentials[r].dE[k] = skew(u.cross(axis)) * query_from_ref.R + t_cross * skew(axis) * query_from_ref.R;
-            essentials[r].dE[3 + k] = skew(axis) * query_from_ref.R;
-          }
+        std::vector<PosedEssential> essentials;
+        essentials.reserve(reference_terms.size());
+        for (const ReferenceTerms& reference : reference_terms) {
+          essentials.push_back(posed_essential(pose, reference.ref_from_world, /*with_derivatives=*/JtJ != nullptr));
         }
         for (const MatchTerm& term : match_terms) {
           const SampsonWeights& weights = reference_terms[term.reference].weights;
-          const EssentialAndDerivatives& essential_r = essentials[term.reference];
+          const PosedEssential& essential_r = essentials[term.reference];
           SampsonTerms terms;
           if (!std::isfinite(squared_sampson(essential_r.E, weights, term.reference_point, term.query, &terms))) continue;
           const double residual = terms.residual / std::sqrt(terms.gradient2);

@@ -154,23 +154,23 @@ void refine_and_describe(const LoadedMap& map, const Camera& camera, const Solve
                          const std::vector<InlierMatches>& matched, const LocalizeOptions& options,
                          LocalizationResult* result) {
   const std::vector<PosedReference> posed = posed_references(map, solved.usable);
-  std::vector<QueryPoint3D> points = solved.pose.support_points;
+  const std::vector<QueryPoint3D>* points = &solved.pose.support_points;
+  JointRefinement refined;
   if (options.joint_refinement) {
     JointRefinementOptions joint;
     joint.max_reprojection_error_px = options.max_reprojection_error_px;
     joint.max_epipolar_error_px = options.max_epipolar_error_px;
-    JointRefinement refined =
-        refine_on_points_and_matches(camera, result->cam_from_world, points, matched, posed, joint);
+    refined = refine_on_points_and_matches(camera, result->cam_from_world, *points, matched, posed, joint);
     result->cam_from_world = refined.cam_from_world;
     result->joint_refinement = {static_cast<int>(refined.points.size()), static_cast<int>(refined.matches.size())};
-    points = std::move(refined.points);
+    points = &refined.points;
   }
   // From the points alone: counting the matches too gives covariances several times too
   // small on every scene (the errors of keypoints along one border are not independent),
   // while the points' covariance holds the refined pose's true centre as often as it held
   // the points' own pose's (docs/accuracy.md, "How precisely a pose is placed").
   result->uncertainty =
-      pose_uncertainty(camera, result->cam_from_world, points, posed, options.max_reprojection_error_px);
+      pose_uncertainty(camera, result->cam_from_world, *points, posed, options.max_reprojection_error_px);
 }
 
 }  // namespace
