@@ -45,7 +45,7 @@ TEST(ColmapModelNames, DuplicateImageNameIsAnErrorNamingTheLine) {
 
 TEST(ColmapModelNames, NamesOutsideTheImageFolderAreRefused) {
   const fs::path dir = testing::temp_dir("colmap_escaping_name");
-  for (const std::string& name : {"../secret.jpg", "sub/../../secret.jpg", "/etc/passwd"}) {
+  for (const std::string name : {"../secret.jpg", "sub/../../secret.jpg", "/etc/passwd"}) {
     write_colmap_text(two_image_model("a.jpg", name), dir / "text");
     std::string message = error_of([&] { read_colmap_text(dir / "text"); });
     EXPECT_NE(message.find("images.txt:7"), std::string::npos) << name << ": " << message;

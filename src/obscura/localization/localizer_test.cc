@@ -16,24 +16,26 @@ namespace obscura {
 namespace {
 namespace fs = std::filesystem;
 
-// One map of fountain-P11 images 0002-0006 shared by the tests (built once).
+// Maps of fountain-P11 images 0002-0006, one per method, shared by the tests (built once
+// for all of this executable's processes).
 class LocalizerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (testing::shared_data_dir().empty() || testing::shared_models_dir().empty()) return;
-    dir_ = testing::temp_dir("localizer");
-    testing::write_model_subset(testing::fountain_dir() / "sparse",
-                                {"0002.jpg", "0003.jpg", "0004.jpg", "0005.jpg", "0006.jpg"}, dir_ / "model");
-    for (const char* method : {"original", "canny", "segment"}) {
-      MapBuildOptions options;
-      options.images_dir = testing::fountain_dir() / "images";
-      options.model_dir = dir_ / "model";
-      options.obfuscation.method = method;
-      options.features.params = Params::parse({"max_size=1024", "max_keypoints=4000"});
-      options.retrieval.params = Params::parse({"clusters=16"});
-      options.models_dir = testing::shared_models_dir();
-      build_map(options, dir_ / (std::string(method) + ".obscura"));
-    }
+    dir_ = testing::shared_fixture_dir("localizer-fountain-maps", [](const fs::path& dir) {
+      testing::write_model_subset(testing::fountain_dir() / "sparse",
+                                  {"0002.jpg", "0003.jpg", "0004.jpg", "0005.jpg", "0006.jpg"}, dir / "model");
+      for (const char* method : {"original", "canny", "segment"}) {
+        MapBuildOptions options;
+        options.images_dir = testing::fountain_dir() / "images";
+        options.model_dir = dir / "model";
+        options.obfuscation.method = method;
+        options.features.params = Params::parse({"max_size=1024", "max_keypoints=4000"});
+        options.retrieval.params = Params::parse({"clusters=16"});
+        options.models_dir = testing::shared_models_dir();
+        build_map(options, dir / (std::string(method) + ".obscura"));
+      }
+    });
   }
 
   void SetUp() override {

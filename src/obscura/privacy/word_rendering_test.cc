@@ -38,7 +38,9 @@ TEST(WordRendering, PlacesLegibleNonOverlappingWordsInsideTheImage) {
     EXPECT_GE(word.height, options.min_height);
     EXPECT_LE(word.height, options.max_height);
     // Upright ink is at most as tall as the font's full height (ascender to descender).
-    if (!word.on_surface) EXPECT_LE(word.box.height, word.height * 1.3) << word.text;
+    if (!word.on_surface) {
+      EXPECT_LE(word.box.height, word.height * 1.3) << word.text;
+    }
     EXPECT_NE(std::find(options.vocabulary.begin(), options.vocabulary.end(), word.text), options.vocabulary.end());
     for (size_t j = i + 1; j < rendered.words.size(); ++j) EXPECT_EQ((word.box & rendered.words[j].box).area(), 0);
     // The ink changed the pixels under the word's box, and nowhere else.

@@ -23,19 +23,20 @@ SmallFountain make_small_fountain() {
   scene.references = {"0002.jpg", "0003.jpg", "0004.jpg", "0006.jpg", "0007.jpg"};
   scene.queries = {"0005.jpg", "0001.jpg", "0008.jpg"};
   if (shared_data_dir().empty()) return scene;
-  const fs::path dir = temp_dir("small_fountain");
   std::vector<std::string> names = scene.references;
   names.insert(names.end(), scene.queries.begin(), scene.queries.end());
-  write_model_subset(fountain_dir() / "sparse", names, dir / "model");
-  ColmapModel model = read_colmap_model(dir / "model");
-  for (auto& [id, camera] : model.cameras) camera = camera.scaled(kScale);
-  write_colmap_text(model, dir / "model");
-  fs::create_directories(dir / "images");
-  for (const std::string& name : names) {
-    cv::Mat image = read_image(fountain_dir() / "images" / name);
-    cv::resize(image, image, {}, kScale, kScale, cv::INTER_AREA);
-    write_image(dir / "images" / name, image, ImageFormat::png);
-  }
+  const fs::path dir = shared_fixture_dir("small-fountain", [&](const fs::path& out) {
+    write_model_subset(fountain_dir() / "sparse", names, out / "model");
+    ColmapModel model = read_colmap_model(out / "model");
+    for (auto& [id, camera] : model.cameras) camera = camera.scaled(kScale);
+    write_colmap_text(model, out / "model");
+    fs::create_directories(out / "images");
+    for (const std::string& name : names) {
+      cv::Mat image = read_image(fountain_dir() / "images" / name);
+      cv::resize(image, image, {}, kScale, kScale, cv::INTER_AREA);
+      write_image(out / "images" / name, image, ImageFormat::png);
+    }
+  });
   scene.images_dir = dir / "images";
   scene.model_dir = dir / "model";
   return scene;
@@ -58,21 +59,22 @@ fs::path SmallFountain::map(const std::string& scheme) const {
   const std::lock_guard lock(mutex);
   const auto it = built.find(scheme);
   if (it != built.end()) return it->second;
-  MapBuildOptions options;
-  options.images_dir = images_dir;
-  options.model_dir = model_dir;
-  options.obfuscation = ObfuscationScheme::parse(scheme);
-  options.features.params = Params::parse({"max_keypoints=4000"});
-  options.retrieval.params = Params::parse({"clusters=16"});
-  options.models_dir = shared_models_dir();
-  options.exclude = queries;
   std::string file = scheme;
   for (char& c : file) {
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   }
-  const fs::path out = images_dir.parent_path() / (file + ".obscura");
-  build_map(options, out);
-  return built[scheme] = out;
+  const fs::path dir = shared_fixture_dir("small-fountain-map-" + file, [&](const fs::path& out) {
+    MapBuildOptions options;
+    options.images_dir = images_dir;
+    options.model_dir = model_dir;
+    options.obfuscation = ObfuscationScheme::parse(scheme);
+    options.features.params = Params::parse({"max_keypoints=4000"});
+    options.retrieval.params = Params::parse({"clusters=16"});
+    options.models_dir = shared_models_dir();
+    options.exclude = queries;
+    build_map(options, out / "map.obscura");
+  });
+  return built[scheme] = dir / "map.obscura";
 }
 
 const SmallFountain& small_fountain() {

@@ -21,7 +21,7 @@ struct SmallFountain {
   Rigid3d cam_from_world(const std::string& name) const;
   std::filesystem::path image(const std::string& name) const { return images_dir / name; }
   // The map of the references obfuscated with `scheme` (e.g. "canny"), built on first use
-  // in this process (SIFT features, VLAD on the original photos with 16 clusters).
+  // by this test executable (SIFT features, VLAD on the original photos with 16 clusters).
   std::filesystem::path map(const std::string& scheme) const;
 };
 

@@ -15,6 +15,15 @@ std::filesystem::path shared_models_dir();
 // A fresh, empty directory for one test, removed at process exit is not guaranteed.
 std::filesystem::path temp_dir(const std::string& name);
 
+// A directory `build` fills once for every process of this test executable: ctest runs
+// each test in its own process, and an expensive suite fixture (maps built from the shared
+// data) would otherwise be rebuilt for every test. The directory is kept between runs and
+// rebuilt when the executable (the library is linked in statically) or the shared data
+// and models folders change. Concurrent processes wait for the one that builds it; a build
+// that throws leaves nothing behind.
+std::filesystem::path shared_fixture_dir(const std::string& name,
+                                         const std::function<void(const std::filesystem::path&)>& build);
+
 // The message of the obscura::Error that `action` throws, or "no error".
 std::string error_of(const std::function<void()>& action);
 
