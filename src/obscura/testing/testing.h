@@ -18,8 +18,8 @@ std::filesystem::path temp_dir(const std::string& name);
 // A directory `build` fills once for every process of this test executable: ctest runs
 // each test in its own process, and an expensive suite fixture (maps built from the shared
 // data) would otherwise be rebuilt for every test. The directory is kept between runs and
-// rebuilt when the executable (the library is linked in statically) or the shared data
-// and models folders change. Concurrent processes wait for the one that builds it; a build
+// rebuilt when the executable changes (the library is linked in statically) or the paths
+// of the shared data and models do (their files are read-only inputs). Concurrent processes wait for the one that builds it; a build
 // that throws leaves nothing behind.
 std::filesystem::path shared_fixture_dir(const std::string& name,
                                          const std::function<void(const std::filesystem::path&)>& build);
