@@ -111,7 +111,8 @@ void run_batch(const ObfuscateOptions& options, const GlobalOptions& global) {
   progress.finish();
   const double seconds = stopwatch.total_seconds();
 
-  size_t written = 0, total_bytes = 0;
+  size_t written = 0, total_bytes = 0, with_hidden = 0;
+  double hidden_sum = 0, hidden_largest = 0;
   std::map<std::string, size_t> formats;
   nlohmann::json failures = nlohmann::json::array();
   for (size_t i = 0; i < images.size(); ++i) {
@@ -119,6 +120,10 @@ void run_batch(const ObfuscateOptions& options, const GlobalOptions& global) {
       ++written;
       total_bytes += written_images[i].bytes;
       ++formats[std::string(image_format_name(written_images[i].format))];
+      const double hidden = written_images[i].hidden_share;
+      with_hidden += hidden > 0;
+      hidden_sum += hidden;
+      hidden_largest = std::max(hidden_largest, hidden);
     } else {
       failures.push_back({{"input", images[i].path.string()}, {"error", written_images[i].error}});
     }
@@ -130,12 +135,22 @@ void run_batch(const ObfuscateOptions& options, const GlobalOptions& global) {
                             {"failed", failures},
                             {"formats", formats},
                             {"mean_bytes", written ? static_cast<double>(total_bytes) / written : 0.0},
+                            // What the method removed on purpose (the text filter's text
+                            // regions, anonymize's regions), as shares of the image.
+                            {"hidden",
+                             {{"images", with_hidden},
+                              {"mean_share", written ? hidden_sum / written : 0.0},
+                              {"largest_share", hidden_largest}}},
                             {"seconds", seconds},
                             {"jobs", batch.jobs}};
   std::printf("%s\n", summary.dump(2).c_str());
   if (!global.quiet) {
     std::fprintf(stderr, "obfuscate: %zu of %zu images written to %s, mean %.1f kB per image\n", written,
                  images.size(), options.out.c_str(), written ? total_bytes / 1000.0 / written : 0.0);
+    if (with_hidden > 0) {
+      std::fprintf(stderr, "obfuscate: content hidden in %zu of %zu images, %.1f %% of an image on average, %.1f %% at most\n",
+                   with_hidden, written, 100.0 * hidden_sum / written, 100.0 * hidden_largest);
+    }
   }
   if (!failures.empty()) {
     for (const auto& failure : failures) {
@@ -232,7 +247,8 @@ void add_obfuscate_command(CLI::App& app, const GlobalOptions& global) {
       "obfuscate",
       "Obfuscate images with one of the paper's schemes (query and reference images alike).\n"
       "Outputs keep their relative names under --out; DIR/obfuscation.json records the scheme.\n"
-      "Prints a JSON summary (images, failures, mean bytes per image) on stdout. A failed image\n"
+      "Prints a JSON summary (images, failures, mean bytes per image, the share of each image the\n"
+      "method hid on purpose: text regions, anonymized regions) on stdout. A failed image\n"
       "does not stop the batch; the exit code is 1 when any failed.");
   command->add_option("-m,--method", options->method, "Obfuscation method (see --list)");
   command->add_option("--set", options->settings, "Method parameter key=value (repeatable)")->allow_extra_args(false);

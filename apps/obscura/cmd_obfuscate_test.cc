@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "cli_test_support.h"
 #include "obscura/io/image_codec.h"
@@ -82,6 +83,8 @@ TEST(ObfuscateCli, BrokenInputsFailAloneAndTheBatchCompletes) {
   EXPECT_EQ(summary["failed"].size(), 4u);
   EXPECT_GT(summary["mean_bytes"].get<double>(), 1000);
   EXPECT_EQ(summary["formats"]["bilevel-png"], 2);
+  EXPECT_EQ(summary["hidden"]["images"], 0) << "no text filter, nothing hidden";
+  EXPECT_EQ(summary["hidden"]["largest_share"], 0.0);
   // The scheme is recorded in full.
   const nlohmann::json record = nlohmann::json::parse(read_file(out / "obfuscation.json"));
   EXPECT_EQ(record["scheme"]["method"], "segment");
@@ -126,6 +129,33 @@ TEST(ObfuscateCli, AFileAsOutputFolderFailsWithAReason) {
   EXPECT_EQ(nested.code, 1);
   EXPECT_EQ(nested.err.find("internal error"), std::string::npos) << nested.err;
   EXPECT_NE(nested.err.find("cannot create the folder"), std::string::npos) << nested.err;
+}
+
+// The summary says what the text filter took for text, so that a user sees its cost on a
+// scene before building a map of it (docs/accuracy.md: on fountain-P11 it fills a carved
+// panel in every view).
+TEST(ObfuscateCli, TheSummarySaysHowMuchTheTextFilterHid) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  const fs::path dir = testing::temp_dir("obfuscate_cli_hidden");
+  const cv::Mat street = read_image(testing::shared_data_dir() / "lund/images/01.jpg");
+  cv::Mat sign = street.clone();
+  cv::putText(sign, "PRIVATE 1234", {150, 400}, cv::FONT_HERSHEY_DUPLEX, 2.5, {20, 20, 20}, 5, cv::LINE_AA);
+  fs::create_directories(dir / "in");
+  write_image(dir / "in" / "street.png", street, ImageFormat::png);
+  write_image(dir / "in" / "sign.png", sign, ImageFormat::png);
+  const CliRun run = run_cli("--models-dir " + testing::shared_models_dir().string() +
+                                 " obfuscate --method segment --set text-filter=1 " + (dir / "in").string() +
+                                 " --out " + (dir / "out").string(),
+                             dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const nlohmann::json hidden = nlohmann::json::parse(run.out)["hidden"];
+  EXPECT_EQ(hidden["images"], 1) << hidden.dump();
+  const double share = hidden["largest_share"].get<double>();
+  EXPECT_GT(share, 0.005);
+  EXPECT_LT(share, 0.2);
+  EXPECT_NEAR(hidden["mean_share"].get<double>(), share / 2, 1e-9);
+  EXPECT_NE(run.err.find("obfuscate: content hidden in 1 of 2 images"), std::string::npos) << run.err;
 }
 
 // One image_seed: `obscura obfuscate --seed S` gives every image the pixels a map built

@@ -53,6 +53,8 @@ struct WrittenImage {
   std::string error;  // empty when written
   size_t bytes = 0;
   ImageFormat format = ImageFormat::png;
+  // Share of the image's pixels the method removed on purpose (ObfuscatedImage::mask).
+  double hidden_share = 0;
 };
 
 // Where the output of input `name` goes: DIR/name with the format's extension (both

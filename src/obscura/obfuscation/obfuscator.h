@@ -27,7 +27,8 @@ struct ObfuscatedImage {
   // CV_32S connected segment ids 0..n-1 for the segment / labels methods (empty
   // otherwise), kept for segment-centroid pose refinement.
   cv::Mat labels;
-  // CV_8UC1, 255 where anonymize removed content (empty for other methods); lets a
+  // CV_8UC1, 255 where the method removed content on purpose: anonymize's regions, the
+  // text filter's filled text regions (empty where nothing was removed); lets a user or a
   // privacy measurement check what was hidden.
   cv::Mat mask;
   bool two_valued = false;  // image is CV_8UC1 with every pixel 0 or 255

@@ -43,19 +43,20 @@ void fill_typed(cv::Mat& labels, const cv::Mat& region_ids, int regions) {
 
 }  // namespace
 
-void fill_text_regions(cv::Mat& labels, const std::vector<Detection>& text, int grow) {
-  if (text.empty()) return;
+cv::Mat fill_text_regions(cv::Mat& labels, const std::vector<Detection>& text, int grow) {
+  if (text.empty()) return {};
   const cv::Mat mask = detection_mask(text, labels.size(), grow);
   // Overlapping text lines form one region.
   cv::Mat region_ids;
   const int regions = cv::connectedComponents(mask, region_ids, 8, CV_32S) - 1;
-  if (regions <= 0) return;
+  if (regions <= 0) return {};
   switch (labels.type()) {
     case CV_8UC1: fill_typed<uint8_t>(labels, region_ids, regions); break;
     case CV_16UC1: fill_typed<uint16_t>(labels, region_ids, regions); break;
     case CV_32SC1: fill_typed<int32_t>(labels, region_ids, regions); break;
     default: fail("text filter: label map must be 8, 16 or 32-bit integer");
   }
+  return mask;
 }
 
 int text_filter_margin(cv::Size size) {

@@ -167,7 +167,12 @@ TEST(TextFilter, SegmentsKeepNoDetectableText) {
       cv::minMaxLoc(filtered.labels(box), &low, &high, nullptr, nullptr, ink(box));
       EXPECT_EQ(low, high) << render;
     }
+    // The mask says where the filter filled: every letter, and a small part of the image.
+    ASSERT_EQ(filtered.mask.size(), image.size()) << render;
+    EXPECT_EQ(cv::countNonZero(ink & ~filtered.mask), 0) << render;
+    EXPECT_LT(cv::countNonZero(filtered.mask), 0.2 * image.total()) << render;
   }
+  EXPECT_TRUE(run("segment(render=borders)", image).mask.empty()) << "no filter, nothing hidden";
 }
 
 TEST(TextFilter, LabelMapsKeepNoLetterShapes) {
@@ -193,6 +198,9 @@ TEST(TextFilter, LabelMapsKeepNoLetterShapes) {
   }
   // Filtered: no border pixel anywhere on the letters.
   EXPECT_EQ(cv::countNonZero(ink & (filtered.image == 0)), 0);
+  EXPECT_TRUE(plain.mask.empty());
+  ASSERT_FALSE(filtered.mask.empty());
+  EXPECT_EQ(cv::countNonZero(ink & ~filtered.mask), 0);
 }
 
 }  // namespace

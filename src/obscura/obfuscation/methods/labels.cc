@@ -51,8 +51,8 @@ class LabelsObfuscator : public Obfuscator {
     const cv::Mat image = to_bgr(input);
     const int thickness = options_.thickness > 0 ? options_.thickness : default_border_thickness(image.size());
     cv::Mat classes = directory_.load(context.image_name, image.size());
-    if (text_) fill_text_regions(classes, text_->detect(image), text_filter_margin(image.size()));
     ObfuscatedImage result;
+    if (text_) result.mask = fill_text_regions(classes, text_->detect(image), text_filter_margin(image.size()));
     result.labels = relabel_connected(classes);
     if (options_.render == "borders") {
       result.image = render_borders(classes, thickness);

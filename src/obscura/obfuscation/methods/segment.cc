@@ -64,7 +64,7 @@ class SegmentObfuscator : public Obfuscator {
     ObfuscatedImage result;
     result.labels = segment_image(image, options_.segmenter);
     if (text_) {
-      fill_text_regions(result.labels, text_->detect(image), text_filter_margin(image.size()));
+      result.mask = fill_text_regions(result.labels, text_->detect(image), text_filter_margin(image.size()));
       result.labels = relabel_connected(result.labels);
     }
     if (options_.render == "borders") {
