@@ -98,7 +98,8 @@ void bind_obfuscation(py::module_& m) {
             if (r.mask.empty()) return py::none();
             return mat_to_array(r.mask);
           },
-          "uint8 (H, W), 255 where anonymize removed content, else None.")
+          "uint8 (H, W), 255 where the method removed content on purpose (anonymize's regions, the text\n"
+          "filter's text regions), else None.")
       .def_readonly("two_valued", &ObfuscatedImage::two_valued, "Every pixel is 0 or 255.")
       .def_property_readonly(
           "auto_format", [](const ObfuscatedImage& r) { return std::string(image_format_name(auto_image_format(r))); },
