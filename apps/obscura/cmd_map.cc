@@ -1,4 +1,4 @@
-// obscura map build | info | merge: the server-side map of posed obfuscated references
+// obscura map build | info | check | merge: the server-side map of posed obfuscated references
 // (map sfm | align live in cmd_map_sfm.cc).
 
 #include <cstdio>
@@ -7,7 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "obscura/eval/map_matchability.h"
 #include "obscura/map/hloc_export.h"
+#include "obscura/map/loaded_map.h"
 #include "obscura/map/map_builder.h"
 #include "obscura/map/map_database.h"
 #include "obscura/util/resources.h"
@@ -137,6 +139,42 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
   info->add_option("map", *info_path, "Map file")->required();
   info->add_flag("--json", *info_json, "Print JSON");
   info->callback([info_path, info_json] { print_info(*info_path, *info_json); });
+
+  auto check_path = std::make_shared<std::string>();
+  auto check_json = std::make_shared<bool>(false);
+  auto check_options = std::make_shared<MapMatchabilityOptions>();
+  CLI::App* check = map->add_subcommand(
+      "check",
+      "Forecast where queries will fail: match every reference with its nearest references (by centre) as a query "
+      "is matched, and count the matches that agree with their known poses beyond chance. A reference whose "
+      "neighbours hold fewer than the localizer's min_inliers such matches marks a place where a query is a "
+      "matching failure for any pose stage (another obfuscation or granularity may match there). Prints a summary, "
+      "or JSON with --json.");
+  check->add_option("map", *check_path, "Map file")->required();
+  check->add_option("--neighbours", check_options->neighbours, "Nearest references each reference is matched with")
+      ->capture_default_str();
+  check->add_option("--threads", check_options->threads, "Pairs matched in parallel")->capture_default_str();
+  check->add_flag("--json", *check_json, "Print JSON");
+  check->callback([check_path, check_json, check_options, &global] {
+    const LoadedMap loaded(*check_path, models_dir(global.models_dir));
+    Progress progress("map check", 0, global.quiet);
+    const MapMatchability result = map_matchability(loaded, LocalizeOptions{}, *check_options,
+                                                    [&](size_t done, size_t total) { progress.report(done, total); });
+    progress.finish();
+    if (*check_json) {
+      std::printf("%s\n", map_matchability_json(result).dump(2).c_str());
+      return;
+    }
+    std::printf("map %s: %d of %zu references matchable (%.2f): a neighbour holds %d or more matches that agree "
+                "with the known poses within %.3g px beyond chance\n",
+                check_path->c_str(), result.matchable(), result.references.size(), result.matchable_share(),
+                result.min_inliers, result.max_epipolar_error_px);
+    for (const ReferenceMatchability& reference : result.references) {
+      if (reference.matchable) continue;
+      std::printf("  unmatchable: %s (best neighbour %.1f beyond chance)\n", reference.name.c_str(),
+                  reference.best_beyond_chance);
+    }
+  });
 
   auto merge_out = std::make_shared<std::string>();
   auto merge_inputs = std::make_shared<std::vector<std::string>>();
