@@ -8,6 +8,7 @@
 
 #include "bindings.h"
 #include "conversions.h"
+#include "obscura/eval/map_matchability.h"
 #include "obscura/localization/localizer.h"
 #include "obscura/map/map_builder.h"
 #include "obscura/util/resources.h"
@@ -194,7 +195,32 @@ void bind_localization(py::module_& m) {
           "jobs=1, exclude=[], models_dir=None, progress=None) -> {references, added, resumed, complete}: as\n"
           "`obscura map build`: obfuscates the photos of COLMAP model `model` (scheme string, e.g.\n"
           "\"segment(render=borders)\"), stores them with poses and features in the map file `out`; `exclude`\n"
-          "names images left out (held-out queries); retrieval \"vlad\" or \"none\". Releases the GIL.");
+          "names images left out (held-out queries); retrieval \"vlad\" or \"none\". Releases the GIL.")
+      .def_static(
+          "check",
+          [](const std::string& map_path, int neighbours, int threads, const std::optional<std::string>& models_dir_override,
+             const py::object& progress) {
+            MapMatchabilityOptions options;
+            options.neighbours = neighbours;
+            options.threads = threads;
+            options.check();
+            ProgressForwarder forward(progress);
+            std::string json;
+            {
+              py::gil_scoped_release release;
+              const LoadedMap map(map_path, models_dir(models_dir_override.value_or("")));
+              json = map_matchability_json(map_matchability(map, LocalizeOptions{}, options, forward.function())).dump();
+            }
+            forward.rethrow();
+            return py::module_::import("json").attr("loads")(json);
+          },
+          py::arg("map_path"), py::kw_only(), py::arg("neighbours") = MapMatchabilityOptions().neighbours,
+          py::arg("threads") = MapMatchabilityOptions().threads, py::arg("models_dir") = py::none(),
+          py::arg("progress") = py::none(),
+          "Map.check(map_path, neighbours=3, threads=1, models_dir=None, progress=None) -> dict: as\n"
+          "`obscura map check --json`: every reference matched with its nearest references, the matches judged\n"
+          "by their known poses; \"unmatchable\" names the references where a query would be a matching\n"
+          "failure. Releases the GIL.");
 }
 
 }  // namespace obscura::python

@@ -67,3 +67,17 @@ def test_degenerate_query_is_not_localized_with_a_reason(fountain_map, fountain)
     assert not result.localized and result.reason
     with pytest.raises(obscura.Error, match="solver"):
         localizer.localize(flat, obscura.Camera.from_colmap(cameras[images[QUERY][2]]), solver="p4p")
+
+
+def test_map_check_equals_the_cli(fountain_map, cli):
+    calls = []
+    check = obscura.Map.check(str(fountain_map), neighbours=2, progress=lambda done, total: calls.append((done, total)))
+    assert check["references"] == 10 and check["matchable"] == 10 and check["unmatchable"] == []
+    assert all(len(r["neighbours"]) == 2 and r["best_beyond_chance"] >= check["min_inliers"]
+               for r in check["per_reference"])
+    assert calls and calls[-1][0] == calls[-1][1]
+    out = subprocess.run([cli, "-q", "map", "check", str(fountain_map), "--neighbours", "2", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    assert json.loads(out) == check
+    with pytest.raises(obscura.Error, match="neighbours must be >= 1"):
+        obscura.Map.check(str(fountain_map), neighbours=0)
