@@ -171,6 +171,10 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
                 result.min_inliers, result.max_epipolar_error_px);
     for (const ReferenceMatchability& reference : result.references) {
       if (reference.matchable) continue;
+      if (reference.neighbours.empty()) {
+        std::printf("  unmatchable: %s (no other reference at another centre)\n", reference.name.c_str());
+        continue;
+      }
       std::printf("  unmatchable: %s (best neighbour %.1f beyond chance)\n", reference.name.c_str(),
                   reference.best_beyond_chance);
     }
