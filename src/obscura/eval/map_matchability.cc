@@ -33,10 +33,7 @@ std::vector<std::vector<size_t>> nearest_references(const LoadedMap& map, int ne
 
 NeighbourMatches judge_pair(const LoadedReference& a, const LoadedReference& b, const MatcherOptions& matcher,
                             double max_px) {
-  InlierMatches pixels;
-  for (const Match& match : match_features(a.features, b.features, matcher)) {
-    pixels.emplace_back(a.features.keypoints[match.query].position(), b.features.keypoints[match.reference].position());
-  }
+  const InlierMatches pixels = matched_pixels(a.features, b.features, match_features(a.features, b.features, matcher));
   NeighbourMatches judged;
   judged.name = b.name;
   judged.matches = static_cast<int>(pixels.size());
