@@ -35,7 +35,6 @@ NeighbourMatches judge_pair(const LoadedReference& a, const LoadedReference& b, 
                             double max_px) {
   const InlierMatches pixels = matched_pixels(a.features, b.features, match_features(a.features, b.features, matcher));
   NeighbourMatches judged;
-  judged.name = b.name;
   judged.matches = static_cast<int>(pixels.size());
   if (const std::optional<TrueMatches> counted =
           true_matches(a.camera, a.cam_from_world, b.camera, b.cam_from_world, pixels, max_px)) {
@@ -96,14 +95,17 @@ MapMatchability map_matchability(const LoadedMap& map, const LocalizeOptions& lo
     for (size_t b : nearest[a]) {
       const size_t p = std::lower_bound(pairs.begin(), pairs.end(), std::make_pair(std::min(a, b), std::max(a, b))) -
                        pairs.begin();
-      NeighbourMatches neighbour = judged[p];
-      neighbour.name = map.references[b].name;
-      reference.best_beyond_chance =
-          reference.neighbours.empty() ? neighbour.beyond_chance()
-                                       : std::max(reference.best_beyond_chance, neighbour.beyond_chance());
-      reference.neighbours.push_back(std::move(neighbour));
+      reference.neighbours.push_back(judged[p]);
+      reference.neighbours.back().name = map.references[b].name;
     }
-    reference.matchable = !reference.neighbours.empty() && reference.best_beyond_chance >= localize.min_inliers;
+    if (!reference.neighbours.empty()) {
+      reference.best_beyond_chance =
+          std::max_element(reference.neighbours.begin(), reference.neighbours.end(),
+                           [](const NeighbourMatches& x, const NeighbourMatches& y) {
+                             return x.beyond_chance() < y.beyond_chance();
+                           })->beyond_chance();
+      reference.matchable = reference.best_beyond_chance >= localize.min_inliers;
+    }
     result.references.push_back(std::move(reference));
   }
   return result;
