@@ -185,14 +185,17 @@ void bind_localization(py::module_& m) {
             }
             forward.rethrow();
             return py::dict(py::arg("references") = summary.references, py::arg("added") = summary.added,
-                            py::arg("resumed") = summary.resumed, py::arg("complete") = summary.complete);
+                            py::arg("resumed") = summary.resumed, py::arg("complete") = summary.complete,
+                            py::arg("added_with_hidden") = summary.added_with_hidden,
+                            py::arg("added_mean_hidden_share") = summary.added_mean_hidden_share);
           },
           py::arg("images"), py::arg("model"), py::arg("out"), py::kw_only(), py::arg("obfuscation") = "original",
           py::arg("features") = "sift", py::arg("retrieval") = "vlad", py::arg("seed") = 0, py::arg("jobs") = 1,
           py::arg("exclude") = std::vector<std::string>{}, py::arg("models_dir") = py::none(),
           py::arg("progress") = py::none(),
           "Map.build(images, model, out, obfuscation=\"original\", features=\"sift\", retrieval=\"vlad\", seed=0,\n"
-          "jobs=1, exclude=[], models_dir=None, progress=None) -> {references, added, resumed, complete}: as\n"
+          "jobs=1, exclude=[], models_dir=None, progress=None) -> {references, added, resumed, complete,\n"
+          "added_with_hidden, added_mean_hidden_share (content the text filter or anonymize removed)}: as\n"
           "`obscura map build`: obfuscates the photos of COLMAP model `model` (scheme string, e.g.\n"
           "\"segment(render=borders)\"), stores them with poses and features in the map file `out`; `exclude`\n"
           "names images left out (held-out queries); retrieval \"vlad\" or \"none\". Releases the GIL.")

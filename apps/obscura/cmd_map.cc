@@ -123,6 +123,10 @@ void add_map_command(CLI::App& app, const GlobalOptions& global) {
       progress.update(done);
     });
     progress.finish();
+    if (summary.added_with_hidden > 0) {
+      std::printf("content hidden on purpose in %d of the %d references added, %.1f %% of an image on average\n",
+                  summary.added_with_hidden, summary.added, 100.0 * summary.added_mean_hidden_share);
+    }
     if (summary.complete) {
       std::printf("map %s: %d references (%d added, %d resumed)\n", args->out.c_str(), summary.references,
                   summary.added, summary.resumed);

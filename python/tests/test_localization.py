@@ -18,7 +18,8 @@ def fountain_map(tmp_path_factory, fountain):
     calls = []
     summary = obscura.Map.build(str(fountain / "images"), str(fountain / "sparse"), str(path), obfuscation="original",
                                 retrieval="none", exclude=[QUERY], progress=lambda done, total: calls.append((done, total)))
-    assert summary == {"references": 10, "added": 10, "resumed": 0, "complete": True}
+    assert summary == {"references": 10, "added": 10, "resumed": 0, "complete": True, "added_with_hidden": 0,
+                       "added_mean_hidden_share": 0.0}
     assert calls and calls[-1] == (10, 10)
     return path
 

@@ -199,6 +199,8 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
         imported ? serialize_features(imported->of(image.name, cv::Size(camera.width, camera.height)), imported->signature())
                  : serialize_features(extractor->extract(stored), extractor->signature());
     if (!obfuscated.labels.empty()) reference.labels = encode_label_map(obfuscated.labels);
+    const double hidden =
+        obfuscated.mask.empty() ? 0.0 : cv::countNonZero(obfuscated.mask) / static_cast<double>(obfuscated.mask.total());
     std::string staged;
     if (train_retrieval) {
       const cv::Mat& source = options.retrieval.source == RetrievalSource::kOriginal ? original : stored;
@@ -206,11 +208,14 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
     }
     std::lock_guard lock(write_mutex);
     map->put_reference(reference, staged);
+    summary.added_with_hidden += hidden > 0;
+    summary.added_mean_hidden_share += hidden;
   };
   obfuscate_batch(*obfuscator, inputs, batch, store, [&](size_t done, size_t) {
     if (progress) progress(already + done, selected.size());
   });
   summary.added = static_cast<int>(todo.size());
+  if (summary.added > 0) summary.added_mean_hidden_share /= summary.added;
   summary.references = static_cast<int>(map->count_references());
   if (!options.shard.whole()) return summary;
 

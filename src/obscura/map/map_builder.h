@@ -40,6 +40,11 @@ struct MapBuildSummary {
   int added = 0;       // obfuscated and extracted by this run
   int resumed = 0;     // already in an interrupted build and kept
   bool complete = false;
+  // Of the references this run added: how many had content removed on purpose (the text
+  // filter's text regions, anonymize's regions; ObfuscatedImage::mask), and the mean share
+  // of an image removed.
+  int added_with_hidden = 0;
+  double added_mean_hidden_share = 0;
 };
 
 // Builds the map at `out`. Work goes into `out`.partial (or `out`.shard-I-of-N), one

@@ -4,6 +4,7 @@
 
 #include "obscura/io/image_codec.h"
 #include "obscura/map/map_database.h"
+#include "obscura/obfuscation/obfuscator.h"
 #include "obscura/retrieval/global_descriptors.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"
@@ -34,6 +35,7 @@ TEST(MapBuilder, StoresObfuscatedReferencesNeverOriginals) {
   const MapBuildSummary summary = build_map(small_map_options(dir / "model", "canny"), dir / "map.obscura");
   EXPECT_TRUE(summary.complete);
   EXPECT_EQ(summary.references, 3);
+  EXPECT_EQ(summary.added_with_hidden, 0);
   EXPECT_FALSE(fs::exists(dir / "map.obscura.partial"));
 
   MapDatabase map = MapDatabase::open(dir / "map.obscura");
@@ -50,6 +52,34 @@ TEST(MapBuilder, StoresObfuscatedReferencesNeverOriginals) {
   const GlobalDescriptorSet descriptors = deserialize_global_descriptors(*map.get_blob("global_descriptors"), "test");
   EXPECT_EQ(descriptors.size(), 3u);
   EXPECT_EQ(descriptors.source, "original");
+}
+
+// The text filter's regions are counted as the obfuscator reports them. On fountain the
+// detector takes the basin's carved panel for text in every view (docs/accuracy.md).
+TEST(MapBuilder, TheSummarySaysHowMuchTheTextFilterHid) {
+  OBSCURA_REQUIRE_DATA();
+  OBSCURA_REQUIRE_MODELS();
+  const fs::path dir = testing::temp_dir("map_builder_text_filter");
+  const std::vector<std::string> names = {"0004.jpg", "0005.jpg"};
+  testing::write_model_subset(testing::fountain_dir() / "sparse", names, dir / "model");
+  MapBuildOptions options = small_map_options(dir / "model", "segment");
+  options.obfuscation = ObfuscationScheme::parse("segment(text-filter=1)");
+  const MapBuildSummary summary = build_map(options, dir / "map.obscura");
+  const auto obfuscator = make_obfuscator(options.obfuscation, testing::shared_models_dir());
+  int with_hidden = 0;
+  double share = 0;
+  for (const std::string& name : names) {
+    const cv::Mat mask =
+        obfuscator->apply(read_image(testing::fountain_dir() / "images" / name), {testing::shared_models_dir(), 5, name})
+            .mask;
+    const double hidden = mask.empty() ? 0.0 : cv::countNonZero(mask) / static_cast<double>(mask.total());
+    with_hidden += hidden > 0;
+    share += hidden / names.size();
+  }
+  EXPECT_EQ(summary.added_with_hidden, with_hidden);
+  EXPECT_NEAR(summary.added_mean_hidden_share, share, 1e-12);
+  EXPECT_EQ(summary.added_with_hidden, 2);
+  EXPECT_LT(summary.added_mean_hidden_share, 0.1);
 }
 
 TEST(MapBuilder, ShardsMergeIntoTheSameMapAndInterruptedBuildsResume) {
