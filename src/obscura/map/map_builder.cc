@@ -199,8 +199,7 @@ MapBuildSummary build_map(const MapBuildOptions& options, const fs::path& out, c
         imported ? serialize_features(imported->of(image.name, cv::Size(camera.width, camera.height)), imported->signature())
                  : serialize_features(extractor->extract(stored), extractor->signature());
     if (!obfuscated.labels.empty()) reference.labels = encode_label_map(obfuscated.labels);
-    const double hidden =
-        obfuscated.mask.empty() ? 0.0 : cv::countNonZero(obfuscated.mask) / static_cast<double>(obfuscated.mask.total());
+    const double hidden = hidden_share(obfuscated);
     std::string staged;
     if (train_retrieval) {
       const cv::Mat& source = options.retrieval.source == RetrievalSource::kOriginal ? original : stored;

@@ -135,9 +135,7 @@ std::vector<WrittenImage> obfuscate_to_folder(const Obfuscator& obfuscator, cons
         }
         written[i].bytes = bytes.size();
         written[i].format = format;
-        if (!result.mask.empty()) {
-          written[i].hidden_share = cv::countNonZero(result.mask) / static_cast<double>(result.mask.total());
-        }
+        written[i].hidden_share = hidden_share(result);
       },
       progress);
   for (size_t i = 0; i < inputs.size(); ++i) written[i].error = errors[i];

@@ -53,8 +53,7 @@ struct WrittenImage {
   std::string error;  // empty when written
   size_t bytes = 0;
   ImageFormat format = ImageFormat::png;
-  // Share of the image's pixels the method removed on purpose (ObfuscatedImage::mask).
-  double hidden_share = 0;
+  double hidden_share = 0;  // obfuscation's hidden_share() of the image
 };
 
 // Where the output of input `name` goes: DIR/name with the format's extension (both

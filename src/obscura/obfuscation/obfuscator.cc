@@ -110,4 +110,8 @@ ImageFormat auto_image_format(const ObfuscatedImage& image) {
   return ImageFormat::jpg;
 }
 
+double hidden_share(const ObfuscatedImage& image) {
+  return image.mask.empty() ? 0.0 : cv::countNonZero(image.mask) / static_cast<double>(image.mask.total());
+}
+
 }  // namespace obscura

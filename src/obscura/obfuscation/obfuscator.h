@@ -40,6 +40,9 @@ struct ObfuscatedImage {
 // server sees is what `obscura obfuscate --format auto` writes.
 ImageFormat auto_image_format(const ObfuscatedImage& image);
 
+// The share of the image's pixels the method removed on purpose (`mask`); 0 without one.
+double hidden_share(const ObfuscatedImage& image);
+
 // One obfuscation method with fixed parameters. apply() is const and safe to call from
 // several threads at once on one instance (learned models are pooled, one network per
 // concurrent call).
