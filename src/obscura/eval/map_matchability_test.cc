@@ -81,14 +81,8 @@ TEST(MapMatchability, AReferenceWhoseMatchesDisagreeWithItsPoseIsUnmatchable) {
     image.cam_from_world = Rigid3d::from_center(turn * image.cam_from_world.rotation.toRotationMatrix(), centre);
   }
   write_colmap_text(model, dir / "model");
-  MapBuildOptions build;
-  build.images_dir = scene.images_dir;
-  build.obfuscation = ObfuscationScheme::parse("original");
+  MapBuildOptions build = scene.map_options("original");
   build.model_dir = dir / "model";
-  build.features.params = Params::parse({"max_keypoints=4000"});
-  build.retrieval.params = Params::parse({"clusters=16"});
-  build.models_dir = testing::shared_models_dir();
-  build.exclude = scene.queries;
   build_map(build, dir / "map.obscura");
 
   const LoadedMap map(dir / "map.obscura", testing::shared_models_dir());

@@ -8,7 +8,6 @@
 
 #include "obscura/io/colmap_model.h"
 #include "obscura/io/image_codec.h"
-#include "obscura/map/map_builder.h"
 #include "obscura/testing/scenes.h"
 #include "obscura/testing/testing.h"
 
@@ -63,18 +62,21 @@ fs::path SmallFountain::map(const std::string& scheme) const {
   for (char& c : file) {
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   }
-  const fs::path dir = shared_fixture_dir("small-fountain-map-" + file, [&](const fs::path& out) {
-    MapBuildOptions options;
-    options.images_dir = images_dir;
-    options.model_dir = model_dir;
-    options.obfuscation = ObfuscationScheme::parse(scheme);
-    options.features.params = Params::parse({"max_keypoints=4000"});
-    options.retrieval.params = Params::parse({"clusters=16"});
-    options.models_dir = shared_models_dir();
-    options.exclude = queries;
-    build_map(options, out / "map.obscura");
-  });
+  const fs::path dir = shared_fixture_dir("small-fountain-map-" + file,
+                                          [&](const fs::path& out) { build_map(map_options(scheme), out / "map.obscura"); });
   return built[scheme] = dir / "map.obscura";
+}
+
+MapBuildOptions SmallFountain::map_options(const std::string& scheme) const {
+  MapBuildOptions options;
+  options.images_dir = images_dir;
+  options.model_dir = model_dir;
+  options.obfuscation = ObfuscationScheme::parse(scheme);
+  options.features.params = Params::parse({"max_keypoints=4000"});
+  options.retrieval.params = Params::parse({"clusters=16"});
+  options.models_dir = shared_models_dir();
+  options.exclude = queries;
+  return options;
 }
 
 const SmallFountain& small_fountain() {

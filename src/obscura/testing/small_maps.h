@@ -6,6 +6,7 @@
 
 #include "obscura/geometry/camera.h"
 #include "obscura/geometry/rigid3d.h"
+#include "obscura/map/map_builder.h"
 
 namespace obscura::testing {
 
@@ -23,6 +24,8 @@ struct SmallFountain {
   // The map of the references obfuscated with `scheme` (e.g. "canny"), built on first use
   // by this test executable (SIFT features, VLAD on the original photos with 16 clusters).
   std::filesystem::path map(const std::string& scheme) const;
+  // The settings map() builds with, for tests that build a variant of it.
+  MapBuildOptions map_options(const std::string& scheme) const;
 };
 
 // Empty images_dir when the shared data are absent.
